@@ -14,6 +14,15 @@ exact direct path only (``planar_fast_path=False``), and ``deposit_s_curved_40s`
 raster (pitch 40 mm, 500 mm/s, constant height 250 mm above the apex) over the curved panel
 (cylinder segment, 141,400 cells; always the direct path).
 
+The virtual controller's pattern (``deposit_s_program_pattern``: CPU time, best of
+``PROGRAM_REPEATS``, of the whole paint side of a generated program run): a raster like
+``benchmarks/controller.py``'s program on the 1000 x 700 mm flat panel, 25 strokes of 900 mm at
+400 mm/s, pitch 25 mm, brush 2 on the strokes and 0 on the row changes (500 mm/s), trapezoidal
+speed at 10 m/s^2, the gun dipping up to ``SERVO_DIP_MM`` while it accelerates (as a servo
+lags), sampled every 4 ms (about 61 s, 15,300 samples) and fed in adds of 250 samples (the
+controller's batches), then the score (``Deposition.score``) as the controller reads it at the
+end. ``deposit_s_program_pattern_wall`` is the same run's wall time.
+
 Usage: ``python benchmarks/paint.py [--json]``
 """
 
@@ -45,6 +54,18 @@ TILT_SEED = 5
 CURVED_SECONDS = 40.0
 CURVED_ROWS_Y_MM = (50.0, 650.0)
 CURVED_X_MM = (100.0, 700.0)
+PROGRAM_TICK_S = 0.004
+PROGRAM_ADD_SAMPLES = 250
+PROGRAM_STROKE_MM = (50.0, 950.0)
+PROGRAM_ROWS_Y_MM = np.arange(50.0, 651.0, 25.0)
+PROGRAM_PAINT_MM_S = 400.0
+PROGRAM_MOVE_MM_S = 500.0
+PROGRAM_ACCEL_MM_S2 = 10_000.0
+PROGRAM_APPROACH_S = 1.5
+PROGRAM_BRUSH = 2
+PROGRAM_TARGET_UM = 30.0
+PROGRAM_REPEATS = 5
+SERVO_DIP_MM = 0.6
 
 
 def serpentine_samples(
@@ -93,6 +114,59 @@ def curved_samples() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return serpentine_samples(CURVED_X_MM, rows, round(CURVED_SECONDS * RATE_HZ))
 
 
+def program_samples() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The controller's raster program as 4 ms samples: straight moves, trapezoidal speed.
+
+    Each move goes from rest to rest; the gun is ``PROGRAM_BRUSH`` on the strokes and off on
+    the row changes and on the ``PROGRAM_APPROACH_S`` wait at the start; its height dips by
+    ``SERVO_DIP_MM`` times |acceleration| / ``PROGRAM_ACCEL_MM_S2``.
+    """
+    moves = []
+    for k, y in enumerate(PROGRAM_ROWS_Y_MM):
+        a, b = PROGRAM_STROKE_MM if k % 2 == 0 else PROGRAM_STROKE_MM[::-1]
+        moves.append(((a, y), (b, y), PROGRAM_PAINT_MM_S, PROGRAM_BRUSH))
+        if k + 1 < PROGRAM_ROWS_Y_MM.size:
+            moves.append(((b, y), (b, PROGRAM_ROWS_Y_MM[k + 1]), PROGRAM_MOVE_MM_S, 0))
+    start = np.array([m[0] for m in moves])
+    end = np.array([m[1] for m in moves])
+    speed = np.array([m[2] for m in moves])
+    brush = np.array([m[3] for m in moves])
+    length = np.linalg.norm(end - start, axis=1)
+    ramp_s = speed / PROGRAM_ACCEL_MM_S2  # every move is long enough to reach its speed
+    duration = length / speed + ramp_s
+    begin = PROGRAM_APPROACH_S + np.concatenate(([0.0], np.cumsum(duration)[:-1]))
+    t = np.arange(0.0, begin[-1] + duration[-1] + 1e-9, PROGRAM_TICK_S)
+    move = np.clip(np.searchsorted(begin, t, side="right") - 1, 0, len(moves) - 1)
+    tau = np.clip(t - begin[move], 0.0, duration[move])
+    ramp, v, total = ramp_s[move], speed[move], duration[move]
+    up, down = np.minimum(tau, ramp), np.maximum(tau - (total - ramp), 0.0)
+    s = 0.5 * v / ramp * (up**2 - down**2) + v * np.maximum(np.minimum(tau, total - ramp) - ramp, 0)
+    accelerating = (tau < ramp) | (tau > total - ramp)
+    direction = (end - start)[move] / length[move, None]
+    xy = start[move] + s[:, None] * direction
+    z = STANDOFF_MM - SERVO_DIP_MM * accelerating * (t >= PROGRAM_APPROACH_S)
+    b = np.where(t >= PROGRAM_APPROACH_S, brush[move], 0)
+    return t, np.column_stack((xy, z)), np.tile(DOWN, (t.size, 1)), b
+
+
+def program_pattern_s(
+    brushes: BrushTable, samples: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+) -> tuple[float, float]:
+    """Best CPU and wall time [s] of the controller's pattern: 250-sample adds, then the score."""
+    part = flat_panel()
+    part.areas_mm2  # noqa: B018 (the cell grid is built once per part, not per run)
+    best_cpu = best_wall = float("inf")
+    for _ in range(PROGRAM_REPEATS):
+        cpu, wall = time.process_time(), time.perf_counter()
+        deposition = Deposition(part, brushes)
+        for first in range(0, samples[0].size, PROGRAM_ADD_SAMPLES):
+            deposition.add(*(a[first : first + PROGRAM_ADD_SAMPLES] for a in samples))
+        deposition.score(PROGRAM_TARGET_UM)
+        best_cpu = min(best_cpu, time.process_time() - cpu)
+        best_wall = min(best_wall, time.perf_counter() - wall)
+    return best_cpu, best_wall
+
+
 def best_deposit_s(
     part: Workpiece,
     brushes: BrushTable,
@@ -127,6 +201,8 @@ def main() -> int:
     direct = DepositionSettings(planar_fast_path=False)
     varying_direct_s, direct_film = best_deposit_s(part, brushes, wobbling, EXTRA_REPEATS, direct)
     curved_s, _ = best_deposit_s(curved_panel(), brushes, curved_samples(), EXTRA_REPEATS)
+    program = program_samples()
+    program_cpu_s, program_wall_s = program_pattern_s(brushes, program)
 
     cut = tuple(a[:NAIVE_SAMPLES] for a in samples)
     start = time.perf_counter()
@@ -142,6 +218,9 @@ def main() -> int:
         "deposit_s_varying_attitude": round(varying_s, 4),
         "deposit_s_varying_attitude_direct": round(varying_direct_s, 4),
         "deposit_s_curved_40s": round(curved_s, 4),
+        "deposit_s_program_pattern": round(program_cpu_s, 4),
+        "deposit_s_program_pattern_wall": round(program_wall_s, 4),
+        "program_pattern_samples": int(program[0].size),
     }
     if args.json:
         print(json.dumps(result))
@@ -173,6 +252,11 @@ def main() -> int:
     print(
         f"curved panel, {CURVED_SECONDS:g} s raster ({curved_count} samples): "
         f"{curved_s * 1000:.1f} ms ({curved_s / curved_count * 1e6:.1f} us/sample)"
+    )
+    print(
+        f"controller pattern ({program[0].size} samples, {program[0][-1]:.1f} s, adds of "
+        f"{PROGRAM_ADD_SAMPLES}, then the score): {program_cpu_s * 1000:.1f} ms CPU, "
+        f"{program_wall_s * 1000:.1f} ms wall (best of {PROGRAM_REPEATS}; target <= 50 ms CPU)"
     )
     return 0
 
