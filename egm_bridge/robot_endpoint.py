@@ -112,12 +112,35 @@ class RobotEndpoint(UdpEndpoint):
 
         Invalid datagrams are counted and recorded, never raised.
         """
+        return self.newest_command(self.receive_datagrams())
+
+    def receive_datagrams(self) -> list[tuple[bytes, Address]]:
+        """Read every queued datagram without decoding it (see :meth:`newest_command`).
+
+        A controller reads its socket at the start of a cycle and may decode later, e.g. after
+        sending its feedback, so the sensor can work while the controller decodes.
+        """
+        return list(drain(self._sock))
+
+    def newest_command(self, datagrams: list[tuple[bytes, Address]]) -> SensorCommand | None:
+        """Decode ``datagrams`` (oldest first); the newest valid command, or None.
+
+        Invalid datagrams are counted and recorded, never raised.
+        """
         newest: SensorCommand | None = None
-        for data, source in drain(self._sock):
+        for data, source in datagrams:
             command = self._accept(data, source)
             if command is not None:
                 newest = command
         return newest
+
+    def wait_readable(self, timeout_s: float) -> bool:
+        """Block until a datagram is queued or ``timeout_s`` [s] passed; True when one is.
+
+        Nothing is read: a lockstep controller waits for the sensor's reply with this while
+        other threads (its RWS server) may use the controller, then reads the socket.
+        """
+        return wait_readable(self._sock, timeout_s)
 
     def wait_command(self, timeout_s: float) -> SensorCommand | None:
         """Block until at least one new valid command arrived, then drain and return the newest.

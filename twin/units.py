@@ -3,6 +3,8 @@
 This is the only place in ``twin`` where lengths and angles change unit.
 """
 
+from collections.abc import Iterable
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -27,6 +29,20 @@ def deg_to_rad(value_deg: ArrayLike) -> NDArray[np.float64]:
 def rad_to_deg(value_rad: ArrayLike) -> NDArray[np.float64]:
     """Convert radians to degrees (array in, float64 array out)."""
     return np.rad2deg(np.asarray(value_rad, dtype=np.float64))
+
+
+_RAD_PER_DEG = np.pi / 180.0
+_DEG_PER_RAD = 180.0 / np.pi
+
+
+def deg_to_rad_floats(values_deg: Iterable[float]) -> list[float]:
+    """:func:`deg_to_rad` of a few plain floats, as a list (the per-tick path, no numpy)."""
+    return [v * _RAD_PER_DEG for v in values_deg]
+
+
+def rad_to_deg_floats(values_rad: Iterable[float]) -> list[float]:
+    """:func:`rad_to_deg` of a few plain floats, as a list (the per-tick path, no numpy)."""
+    return [v * _DEG_PER_RAD for v in values_rad]
 
 
 UM_PER_MM = 1000.0

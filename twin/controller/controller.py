@@ -56,11 +56,12 @@ from twin.robot.confdata import confdata
 from twin.robot.tool import DEFAULT_GUN, Tool
 from twin.robot.variants import DEFAULT_VARIANT
 from twin.rotations import quat_multiply, quat_normalize, quat_rotate
-from twin.units import deg_to_rad, m_to_mm, rad_to_deg
+from twin.units import deg_to_rad, m_to_mm, rad_to_deg, rad_to_deg_floats
 
 FloatArray = NDArray[np.float64]
 HOME_DEG = (0.0, 0.0, 0.0, 0.0, 30.0, 0.0)
-# Lockstep stops waiting for replies after this many silent ticks (a sensor that only listens).
+# Lockstep stops waiting for replies after this many silent ticks while EGM runs (a sensor
+# that only listens), and after one silent tick while it only streams.
 _SILENT_TICKS_BEFORE_NO_WAIT = 25
 # Paint is deposited from the measured joints in batches of this many ticks (vectorised FK).
 _PAINT_BATCH_TICKS = 250
@@ -156,7 +157,7 @@ class VirtualController:
             "path_points": 0,  # programmed targets planned (MoveJ/MoveL/MoveAbsJ/PaintL)
         }
         self._seqno = 0
-        self._silent_ticks = _SILENT_TICKS_BEFORE_NO_WAIT
+        self._silent_ticks = 0
         self._cartesian_motion = False
         self._error_logged = False
         self._fed_back_last_tick = False
@@ -432,10 +433,30 @@ class VirtualController:
     # ------------------------------------------------------------------ the tick
 
     def tick(self) -> None:
-        """Run one 4 ms controller cycle and wait for the next one (real time)."""
+        """Run one 4 ms controller cycle and wait for the next one (real time).
+
+        In lockstep the cycle first waits for the sensor's reply (see :meth:`_exchange`)
+        without holding the controller lock, so RWS requests the sensor makes before it
+        replies are served at that point of every run, whichever process the sensor is in.
+        """
+        if self._awaits_reply():
+            assert self.link is not None
+            self.link.wait_readable(self.config.lockstep_reply_timeout_s)
         with self._lock:
             self._tick_locked()
         self.clock.wait_next_tick()
+
+    def _awaits_reply(self) -> bool:
+        """Lockstep: whether this tick waits for the reply to the last tick's feedback.
+
+        It does while the sensor answers: after ``_SILENT_TICKS_BEFORE_NO_WAIT`` silent ticks
+        while EGM runs, or one while the controller only streams, it stops waiting until the
+        sensor answers again.
+        """
+        if not self.config.lockstep or self.link is None or not self._fed_back_last_tick:
+            return False
+        silent_limit = _SILENT_TICKS_BEFORE_NO_WAIT if self.egm.running else 1
+        return self._silent_ticks < silent_limit
 
     def _tick_locked(self) -> None:
         t = self.clock.now_s()
@@ -560,25 +581,17 @@ class VirtualController:
         """Take the newest sensor command, then send this tick's feedback.
 
         Like the real controller, a tick uses the reply to the previous tick's feedback (the
-        sensor answers while the controller computes). In lockstep, while EGM runs, the tick
-        first waits for that reply (up to ``lockstep_reply_timeout_s``), so both ends advance
-        together and runs are deterministic; after ``_SILENT_TICKS_BEFORE_NO_WAIT`` silent
-        ticks it stops waiting until the sensor answers again.
+        sensor answers while the controller computes). In lockstep :meth:`tick` has waited for
+        that reply (up to ``lockstep_reply_timeout_s``), so both ends advance together and
+        runs are deterministic. The queued datagrams are read before the feedback goes out and
+        decoded after, so the sensor starts on this feedback while the controller decodes.
         """
         assert self.link is not None
-        wait = (
-            self.config.lockstep
-            and self.egm.running
-            and self._fed_back_last_tick
-            and self._silent_ticks < _SILENT_TICKS_BEFORE_NO_WAIT
-        )
-        if wait:
-            command = self.link.wait_command(self.config.lockstep_reply_timeout_s)
-        else:
-            command = self.link.poll()
+        datagrams = self.link.receive_datagrams()
         self._fed_back_last_tick = self.egm.streaming()
         if self._fed_back_last_tick:
             self.link.send(self._feedback(t))
+        command = self.link.newest_command(datagrams) if datagrams else None
         if command is None:
             self._silent_ticks += 1
             return
@@ -592,15 +605,13 @@ class VirtualController:
         tool = ident.tool if ident is not None and ident.tool is not None else self.gun_tool
         inv = ident.T_frame_base if ident is not None and not ident.joint_mode else None
         q_measured, q_planned = self.q_measured.tolist(), self.q_planned.tolist()
-        joints_deg = rad_to_deg(self.q_measured).tolist()
-        planned_deg = rad_to_deg(self.q_planned).tolist()
         seqno = self._seqno
         self._seqno = (self._seqno + 1) & 0xFFFFFFFF
         return RobotFeedback(
             seqno=seqno,
             tm_ms=round(t * 1000.0) & 0xFFFFFFFF,
-            joints_deg=tuple(joints_deg),
-            planned_joints_deg=tuple(planned_deg),
+            joints_deg=tuple(rad_to_deg_floats(q_measured)),
+            planned_joints_deg=tuple(rad_to_deg_floats(q_planned)),
             pose=CartesianPose(*self.physics.tcp_floats(q_measured, tool.tframe, inv)),
             planned_pose=CartesianPose(*self.physics.tcp_floats(q_planned, tool.tframe, inv)),
             unix_time_us=int(time.time() * 1e6),

@@ -56,26 +56,44 @@ class RunSettings:
     max_speed_deviation_deg_s: float = 50.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class MotionStep:
     """Result of one tick: the new planned joints and what limited them.
 
+    The joint values are kept as plain floats (the per-tick path); the ``*_deg`` properties
+    give them as arrays.
+
     Attributes:
-        q_deg: planned joint positions [deg].
-        speed_deg_s: planned joint speeds [deg/s].
-        applied_ref_deg: the (delayed) reference the law used [deg].
+        q_deg_floats: planned joint positions [deg].
+        speed_deg_s_floats: planned joint speeds [deg/s].
+        applied_ref_deg_floats: the (delayed) reference the law used [deg].
         saturated: MaxSpeedDeviation scaled the correction this tick.
         out_of_bounds_joint: index of a joint whose reference is beyond MaxPosDeviation, else None.
         utilization_pct: the largest speed as a share of that joint's maximum speed [%].
 
     """
 
-    q_deg: FloatArray
-    speed_deg_s: FloatArray
-    applied_ref_deg: FloatArray
+    q_deg_floats: Sequence[float]
+    speed_deg_s_floats: Sequence[float]
+    applied_ref_deg_floats: Sequence[float]
     saturated: bool
     out_of_bounds_joint: int | None
     utilization_pct: float
+
+    @property
+    def q_deg(self) -> FloatArray:
+        """Planned joint positions [deg]."""
+        return np.array(self.q_deg_floats)
+
+    @property
+    def speed_deg_s(self) -> FloatArray:
+        """Planned joint speeds [deg/s]."""
+        return np.array(self.speed_deg_s_floats)
+
+    @property
+    def applied_ref_deg(self) -> FloatArray:
+        """The (delayed) reference the law used [deg]."""
+        return np.array(self.applied_ref_deg_floats)
 
 
 def _floats6(value: ArrayLike, name: str) -> list[float]:
@@ -260,9 +278,7 @@ class EgmJointMotion:
 
     def _result(self, ref: Sequence[float], saturated: bool, out_joint: int | None) -> MotionStep:
         utilization = max(abs(v) / m for v, m in zip(self._v, self._vmax, strict=True)) * 100.0
-        return MotionStep(
-            np.array(self._q), np.array(self._v), np.array(ref), saturated, out_joint, utilization
-        )
+        return MotionStep(self._q, self._v, ref, saturated, out_joint, utilization)
 
 
 class ConvergenceTimer:

@@ -29,9 +29,11 @@ from twin.robot.ik import nearest_branch
 from twin.robot.single_pose import compose
 from twin.robot.tool import Tool
 from twin.robot.variants import DEFAULT_VARIANT
-from twin.units import deg_to_rad, rad_to_deg
+from twin.units import deg_to_rad, deg_to_rad_floats, rad_to_deg, rad_to_deg_floats
 
 FloatArray = NDArray[np.float64]
+# Pose references kept for the convergence test (at least the command-to-motion lag's worth).
+_REFERENCE_POSES_KEPT = 64
 TcpPose = Callable[[FloatArray, Tool], tuple[Sequence[float], Sequence[float]]]
 
 
@@ -91,6 +93,11 @@ class EgmSession:
         self.condition_met = False
         self.last_command_t_s = 0.0
         self.ended_reason = ""
+        # Pose mode: the commanded TCP pose of each joint reference (deg tuple -> pos, quat),
+        # so the convergence test compares with what the sensor asked for.
+        self._reference_poses: dict[tuple[float, ...], tuple[Sequence[float], Sequence[float]]]
+        self._reference_poses = {}
+        self._branch: int | None = None
 
     def new_ident(self) -> int:
         """``EGMGetId``: a new identity number."""
@@ -133,6 +140,8 @@ class EgmSession:
         self.condition_met = False
         self.last_command_t_s = t_s
         self.ended_reason = ""
+        self._reference_poses.clear()
+        self._branch = None
 
     def stop(self, stop_mode: StopMode | None = None, reason: str = "EGMStop") -> None:
         """End the run with its stop mode (or ``stop_mode``); the identity goes CONNECTED."""
@@ -196,7 +205,13 @@ class EgmSession:
                 CODE_OUTSIDE_REACH,
                 f"EGM pose reference {np.round(command.pose.pos_mm, 1).tolist()} mm: outside reach",
             )
-        self.motion.set_reference(rad_to_deg(solution.q_rad).tolist())
+        self._branch = solution.branch
+        ref_deg = rad_to_deg_floats(solution.q_rad)
+        poses = self._reference_poses
+        if len(poses) >= _REFERENCE_POSES_KEPT:
+            poses.clear()
+        poses[tuple(ref_deg)] = (target_pos, target_quat)
+        self.motion.set_reference(ref_deg)
         return None
 
     def tick(self, t_s: float) -> tuple[FloatArray | None, EgmFault | None, float]:
@@ -232,27 +247,39 @@ class EgmSession:
                 ),
                 step.utilization_pct,
             )
-        q_rad = deg_to_rad(step.q_deg)
+        q_rad = deg_to_rad_floats(step.q_deg_floats)
         if was_running:
-            self.converged = self._in_band(ident, step.q_deg, q_rad, step.applied_ref_deg)
+            self.converged = self._in_band(
+                ident, step.q_deg_floats, q_rad, step.applied_ref_deg_floats
+            )
             if self.timer.update(self.converged, EGM_TICK_S) and not self.condition_met:
                 self.condition_met = True
                 self.stop(reason="condition met")
-        return q_rad, None, step.utilization_pct
+        return np.array(q_rad), None, step.utilization_pct
 
     def _in_band(
-        self, ident: EgmIdent, q_deg: FloatArray, q_rad: FloatArray, ref_deg: FloatArray
+        self,
+        ident: EgmIdent,
+        q_deg: Sequence[float],
+        q_rad: Sequence[float],
+        ref_deg: Sequence[float],
     ) -> bool:
+        """Whether the planned joints are within the convergence bands of the reference.
+
+        Pose mode compares TCP poses: the reference's is the pose the sensor commanded (its
+        joints' FK where the reference did not come from a pose command, e.g. the start).
+        """
         if ident.joint_mode:
             return all(
                 abs(q - r) <= band
-                for q, r, band in zip(
-                    q_deg.tolist(), ref_deg.tolist(), ident.joint_band_deg, strict=True
-                )
+                for q, r, band in zip(q_deg, ref_deg, ident.joint_band_deg, strict=True)
             )
         assert ident.tool is not None
-        pos, quat = self._tcp_pose(q_rad, ident.tool)
-        pos_ref, quat_ref = self._tcp_pose(deg_to_rad(ref_deg), ident.tool)
+        pos, quat = self._tcp_pose(q_rad, ident.tool)  # type: ignore[arg-type]
+        commanded = self._reference_poses.get(tuple(ref_deg))
+        if commanded is None:
+            commanded = self._tcp_pose(deg_to_rad(ref_deg), ident.tool)
+        pos_ref, quat_ref = commanded
         if any(abs(a - b) > ident.pos_band_mm for a, b in zip(pos, pos_ref, strict=True)):
             return False
         dot = abs(sum(a * b for a, b in zip(quat, quat_ref, strict=True)))

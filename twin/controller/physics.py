@@ -26,6 +26,14 @@ Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 
 
+def _as_index(addresses: NDArray[np.int64]) -> slice | NDArray[np.int64]:
+    """``addresses`` as a slice when they are consecutive (indexing gives views), else as is."""
+    first = int(addresses[0])
+    if np.array_equal(addresses, np.arange(first, first + addresses.shape[0])):
+        return slice(first, first + addresses.shape[0])
+    return addresses
+
+
 class ArmPhysics:
     """One MuJoCo model and data of the booth; name-based access to the six robot joints."""
 
@@ -56,7 +64,12 @@ class ArmPhysics:
         kp = self.model.actuator_gainprm[self._act, 0]
         kv = -self.model.actuator_biasprm[self._act, 2]
         self._lead_s = kv / kp
-        self._ctrl = np.zeros(6)
+        # Views into the simulated state (slices where the addresses are contiguous, as in
+        # the booth scenes): the per-tick path writes and reads them without fancy indexing.
+        act, qadr = _as_index(self._act), _as_index(self._qadr)
+        self._views = isinstance(act, slice) and isinstance(qadr, slice)
+        self._ctrl = self.data.ctrl[act] if self._views else np.zeros(6)
+        self._qpos = self.data.qpos[qadr]
         self._poses: dict[tuple, tuple[Pose, Vec3, Quat]] = {}
 
     def _id(self, obj: mujoco.mjtObj, name: str, address: str | None) -> int:
@@ -150,15 +163,16 @@ class ArmPhysics:
         ``speed_ref_rad_s`` adds the servo's velocity feed-forward (the set-point leads by
         ``kv/kp * speed`` so the PD actuator tracks a moving reference without lag).
         """
+        ctrl = self._ctrl
         if speed_ref_rad_s is None:
-            self.data.ctrl[self._act] = q_ref_rad
+            ctrl[:] = q_ref_rad
         else:
-            ctrl = self._ctrl
             np.multiply(self._lead_s, speed_ref_rad_s, out=ctrl)
             ctrl += q_ref_rad
+        if not self._views:  # scattered addresses: ``ctrl`` is a copy, write it back
             self.data.ctrl[self._act] = ctrl
         mujoco.mj_step(self.model, self.data, SUBSTEPS_PER_TICK)
-        return self.data.qpos[self._qadr]
+        return self._qpos.copy() if self._views else self.data.qpos[self._qadr]
 
     def step_ticks(self, q_ref_rad: FloatArray, speed_ref_rad_s: FloatArray) -> FloatArray:
         """:meth:`step_tick` of ``(n, 6)`` references [rad], speeds [rad/s]; measured q ``(n, 6)``.
