@@ -134,6 +134,31 @@ def test_settings_are_validated():
         DepositionSettings(max_step_fraction=0.0)
     with pytest.raises(InvalidInputError, match="batch_samples"):
         DepositionSettings(batch_samples=0)
+    with pytest.raises(InvalidInputError, match="max_deferred_nodes"):
+        DepositionSettings(max_deferred_nodes=0)
+
+
+def test_small_adds_are_convolved_together_until_the_film_is_read(panel, brushes):
+    """The controller's pattern: adds of 250 samples; flat-patch nodes wait for the read."""
+    t, pos, q, b = wobbly_path(8)
+    settings = DepositionSettings(batch_samples=1000)
+    batch = Deposition(panel, brushes, settings)
+    batch.add(t, pos, q, b)
+    kept, at_once = (
+        Deposition(panel, brushes, settings),
+        Deposition(panel, brushes, DepositionSettings(batch_samples=1000, max_deferred_nodes=1)),
+    )
+    for dep in (kept, at_once):
+        for first in range(0, t.size, 250):
+            dep.add(*(a[first : first + 250] for a in (t, pos, q, b)))
+    ref = batch.dft_um
+    for dep in (kept, at_once):
+        assert np.abs(dep.dft_um - ref).max() <= 5e-3 * ref.max()
+        assert dep.volumes.deposited_ml == pytest.approx(batch.volumes.deposited_ml, rel=1e-3)
+        assert dep.volumes.deposited_ml == pytest.approx(
+            dep.dft_mm @ panel.areas_mm2 / 1000.0, rel=1e-12
+        )
+    assert kept.timing == at_once.timing
 
 
 def test_deposit_recording_replays_poses_and_brushes(panel, brushes):

@@ -88,6 +88,28 @@ def test_weighted_percentile():
     assert weighted_percentile(values, np.ones(4), 50.0) == pytest.approx(2.5)
 
 
+def full_sort_percentile(values, weights, pct):
+    """The obviously-correct weighted percentile: sort everything (stable), interpolate."""
+    order = np.argsort(values, kind="stable")
+    v, w = values[order], weights[order]
+    cdf = (np.cumsum(w) - 0.5 * w) / w.sum()
+    return float(np.interp(pct / 100.0, cdf, v))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_weighted_percentile_matches_a_full_sort(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(50, 5000))
+    values = rng.gamma(2.0, 10.0, n)
+    if seed % 2:
+        values = np.round(values)  # ties
+        values[rng.random(n) < 0.3] = 0.0  # unpainted cells
+    weights = np.full(n, 4.0) if seed < 3 else rng.uniform(0.2, 3.0, n)
+    for pct in (0.0, 0.5, 1.0, 10.0, 50.0, 70.0, 99.0, 99.9, 100.0):
+        expected = full_sort_percentile(values, weights, pct)
+        assert weighted_percentile(values, weights, pct) == pytest.approx(expected, abs=1e-9)
+
+
 def test_robot_counts_are_inputs_and_validated():
     part = flat_panel(cell_mm=10.0)
     film = np.full(part.cell_count, 10.0)

@@ -8,7 +8,9 @@ samples is interpolated and resampled (:mod:`twin.paint.sampling`), every node d
 ``dt * rate`` by the projection law (:mod:`twin.paint.projection`) on the cells its footprint
 support can reach (:mod:`twin.paint.spray_region`), with occlusion for concave parts
 (:mod:`twin.paint.occlusion`). Flat patches of convex parts take an exact-to-discretisation fast
-path (:mod:`twin.paint.planar_convolution`).
+path (:mod:`twin.paint.planar_convolution`); their nodes are kept (per patch and brush) until the
+film is read or ``DepositionSettings.max_deferred_nodes`` pile up, so a stream fed in small
+batches is grouped and convolved as one.
 """
 
 import math
@@ -42,6 +44,7 @@ FloatArray = NDArray[np.float64]
 DEFAULT_MAX_STEP_FRACTION = 0.15
 DEFAULT_BATCH_SAMPLES = 4096
 OCCLUSION_BLOCK_NODES = 32
+DEFAULT_MAX_DEFERRED_NODES = 1 << 16
 
 
 @dataclass(frozen=True)
@@ -53,12 +56,15 @@ class DepositionSettings:
             support semi-axis (3 sigma for a Gaussian) between evaluations.
         batch_samples: samples buffered before they are evaluated.
         planar_fast_path: use the convolution fast path on flat patches of convex parts.
+        max_deferred_nodes: flat-patch nodes kept for one convolution (until the film is read)
+            before they are deposited anyway; 1 deposits every batch at once.
 
     """
 
     max_step_fraction: float = DEFAULT_MAX_STEP_FRACTION
     batch_samples: int = DEFAULT_BATCH_SAMPLES
     planar_fast_path: bool = True
+    max_deferred_nodes: int = DEFAULT_MAX_DEFERRED_NODES
 
     def __post_init__(self) -> None:
         if not 0 < self.max_step_fraction <= 1:
@@ -67,6 +73,8 @@ class DepositionSettings:
             )
         if self.batch_samples < 1:
             raise InvalidInputError(f"batch_samples = {self.batch_samples}: must be >= 1")
+        if self.max_deferred_nodes < 1:
+            raise InvalidInputError(f"max_deferred_nodes = {self.max_deferred_nodes}: must be >= 1")
 
 
 class Deposition:
@@ -96,6 +104,8 @@ class Deposition:
             for k, p in enumerate(workpiece.patches)
             if fast and isinstance(p, PlanarPatch)
         }
+        self._deferred: dict[tuple[int, int], list[tuple[FloatArray, FloatArray, FloatArray]]] = {}
+        self._deferred_count = 0
         self._pending: list[tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64]]] = []
         self._pending_count = 0
         self._rows: list[tuple[float, ...]] = []
@@ -106,7 +116,6 @@ class Deposition:
         self._sprayed_mm3 = 0.0
         self._solids_mm3 = 0.0
         self._depositable_mm3 = 0.0
-        self._deposited_mm3 = 0.0
         self._gun_on_s = 0.0
         self._off_part_s = 0.0
 
@@ -161,7 +170,7 @@ class Deposition:
         self._pending.append((t, pos, q / norm[:, None], b))
         self._pending_count += n
         if self._pending_count >= self.settings.batch_samples:
-            self.flush()
+            self._evaluate()
 
     def _add_one(
         self, t_s: ArrayLike, pos_mm: ArrayLike, quat: ArrayLike, brush: ArrayLike
@@ -200,7 +209,7 @@ class Deposition:
         self._rows.append((t, *pos, *(v / norm for v in q), float(number)))
         self._pending_count += 1
         if self._pending_count >= self.settings.batch_samples:
-            self.flush()
+            self._evaluate()
 
     def _pack_rows(self) -> None:
         """Move single samples added one by one into the pending batches (keeping order)."""
@@ -228,7 +237,12 @@ class Deposition:
         return None if self._last is None else float(self._last[0][-1])
 
     def flush(self) -> None:
-        """Evaluate every pending sample now."""
+        """Evaluate every pending sample now (the film is complete afterwards)."""
+        self._evaluate()
+        self._deposit_deferred()
+
+    def _evaluate(self) -> None:
+        """Turn the pending samples into nodes and deposit them (flat patches: defer them)."""
         self._pack_rows()
         if not self._pending:
             return
@@ -250,6 +264,8 @@ class Deposition:
         self._gun_on_s += float(dt[on].sum())
         nodes = spray_nodes(t, pos, q, b, self._step_mm, self._standoff_mm)
         self._deposit(nodes)
+        if self._deferred_count >= self.settings.max_deferred_nodes:
+            self._deposit_deferred()
 
     # ------------------------------------------------------------- deposition
     def _deposit(self, nodes: SprayNodes) -> None:
@@ -259,7 +275,6 @@ class Deposition:
         axis = rot[:, :, 2]
         off_part = ~self.workpiece.ray_hits(nodes.pos_mm, axis)
         self._off_part_s += float(nodes.dt_s[off_part].sum())
-        before = float(self._dft_mm @ self.workpiece.areas_mm2)
         for number in np.unique(nodes.brush):
             brush = self.brushes.get(int(number))
             sel = nodes.brush == number
@@ -268,29 +283,60 @@ class Deposition:
             self._solids_mm3 += brush.solids_rate_mm3_s * float(dt.sum())
             self._depositable_mm3 += brush.deposit_rate_mm3_s * float(dt.sum())
             self._deposit_brush(brush, nodes.pos_mm[sel], rot[sel], dt)
-        self._deposited_mm3 += float(self._dft_mm @ self.workpiece.areas_mm2) - before
 
     def _deposit_brush(
         self, brush: Brush, pos: FloatArray, rot: FloatArray, dt: FloatArray
     ) -> None:
-        dirs = outline_directions(brush, rot)
-        offsets = self.workpiece.patch_offsets
         if self.workpiece.concave:
+            dirs = outline_directions(brush, rot)
             bounds = [cell_bounds(p, pos, dirs) for p in self.workpiece.patches]
             self._deposit_occluded(brush, pos, rot, dt, bounds)
             return
-        for k, patch in enumerate(self.workpiece.patches):
-            grid = self._dft_mm[offsets[k] : offsets[k + 1]].reshape(patch.shape)
-            todo = np.arange(pos.shape[0])
-            convolver = self._convolvers.get(k)
-            if convolver is not None:
-                todo = convolver.deposit(brush, pos, rot, dirs, dt, grid)
-            bounds = cell_bounds(patch, pos[todo], dirs[todo])
-            for chunk in self._windows[k].films(brush, pos[todo], rot[todo], dt[todo], bounds):
-                w1, w2 = chunk.film_mm.shape[1:]
-                corners = zip(chunk.i0.tolist(), chunk.j0.tolist(), strict=True)
-                for e, (i0, j0) in enumerate(corners):
-                    grid[i0 : i0 + w1, j0 : j0 + w2] += chunk.film_mm[e]
+        dirs = None
+        for k in range(len(self.workpiece.patches)):
+            if k in self._convolvers:
+                self._deferred.setdefault((k, brush.number), []).append((pos, rot, dt))
+                self._deferred_count += pos.shape[0]
+                continue
+            if dirs is None:
+                dirs = outline_directions(brush, rot)
+            self._deposit_direct(k, brush, pos, rot, dirs, dt)
+
+    def _deposit_deferred(self) -> None:
+        """Deposit the flat-patch nodes kept so far: convolution, direct for the rest."""
+        offsets = self.workpiece.patch_offsets
+        for (k, number), parts in self._deferred.items():
+            brush = self.brushes.get(number)
+            pos, rot, dt = (np.concatenate(c) for c in zip(*parts, strict=True))
+            dirs = outline_directions(brush, rot)
+            grid = self._dft_mm[offsets[k] : offsets[k + 1]].reshape(
+                self.workpiece.patches[k].shape
+            )
+            todo = self._convolvers[k].deposit(brush, pos, rot, dirs, dt, grid)
+            if todo.size:
+                self._deposit_direct(k, brush, pos[todo], rot[todo], dirs[todo], dt[todo])
+        self._deferred.clear()
+        self._deferred_count = 0
+
+    def _deposit_direct(
+        self,
+        k: int,
+        brush: Brush,
+        pos: FloatArray,
+        rot: FloatArray,
+        dirs: FloatArray,
+        dt: FloatArray,
+    ) -> None:
+        """Evaluate nodes cell by cell on patch ``k`` (windows around each footprint)."""
+        patch = self.workpiece.patches[k]
+        offsets = self.workpiece.patch_offsets
+        grid = self._dft_mm[offsets[k] : offsets[k + 1]].reshape(patch.shape)
+        bounds = cell_bounds(patch, pos, dirs)
+        for chunk in self._windows[k].films(brush, pos, rot, dt, bounds):
+            w1, w2 = chunk.film_mm.shape[1:]
+            corners = zip(chunk.i0.tolist(), chunk.j0.tolist(), strict=True)
+            for e, (i0, j0) in enumerate(corners):
+                grid[i0 : i0 + w1, j0 : j0 + w2] += chunk.film_mm[e]
 
     def _deposit_occluded(
         self,
@@ -348,7 +394,9 @@ class Deposition:
             sprayed_ml=float(mm3_to_ml(self._sprayed_mm3)),
             sprayed_solids_ml=float(mm3_to_ml(self._solids_mm3)),
             depositable_ml=float(mm3_to_ml(self._depositable_mm3)),
-            deposited_ml=float(mm3_to_ml(self._deposited_mm3)),
+            deposited_ml=float(
+                mm3_to_ml(np.einsum("i,i->", self._dft_mm, self.workpiece.areas_mm2))
+            ),
         )
 
     @property

@@ -16,6 +16,7 @@ found no part surface. Times: ``cycle_time_s`` first to last sample, ``gun_on_s`
 path and robot stages and are passed in (defaults: samples added, 0, 0, 0).
 """
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -66,11 +67,34 @@ class PaintScore:
 
 
 def weighted_percentile(values: NDArray[np.float64], weights: NDArray[np.float64], pct: float):
-    """Weighted percentile ``pct`` (0..100) of ``values``, interpolating between cell midpoints."""
+    """Weighted percentile ``pct`` (0..100) of ``values``, interpolating between cell midpoints.
+
+    The value of a stable sort of ``values`` at the point where the cumulative weight (to each
+    cell's midpoint) reaches ``pct`` % of the total. Only the cells on the near side of that
+    point are sorted: a partition finds a bound with enough weight below (or above) it.
+    """
+    q = pct / 100.0
+    n = values.size
+    total = float(weights.sum())
+    w_min = float(weights.min()) if n else 0.0
+    if w_min > 0 and np.isfinite(total):
+        w_max = float(weights.max())
+        low = q <= 0.5
+        # Enough cells that their weight passes the percentile by more than any one weight.
+        count = math.ceil(((q if low else 1.0 - q) * total + w_max) / w_min) + 1
+        if count < n and not np.isnan(values).any():
+            kth = count - 1 if low else n - count
+            bound = np.partition(values, kth)[kth]
+            near = np.flatnonzero(values <= bound if low else values >= bound)
+            order = near[np.argsort(values[near], kind="stable")]
+            v, w = values[order], weights[order]
+            below = 0.0 if low else total - float(w.sum())
+            cdf = (below + np.cumsum(w) - 0.5 * w) / total
+            return float(np.interp(q, cdf, v))
     order = np.argsort(values, kind="stable")
     v, w = values[order], weights[order]
     cdf = (np.cumsum(w) - 0.5 * w) / w.sum()
-    return float(np.interp(pct / 100.0, cdf, v))
+    return float(np.interp(q, cdf, v))
 
 
 def _count(value: int, name: str) -> int:
@@ -104,10 +128,13 @@ def compute_score(
         raise InvalidInputError(f"target_um = {target_um!r}: must be a finite number > 0")
     dft_um = workpiece.cell_values(dft_um, finite=False)
     mask = workpiece.paint_mask
-    film, area = dft_um[mask], workpiece.areas_mm2[mask]
+    film, area = (
+        (dft_um, workpiece.areas_mm2) if mask.all() else (dft_um[mask], workpiece.areas_mm2[mask])
+    )
     total = float(area.sum())
-    mean = float(film @ area / total)
-    std = float(np.sqrt(np.maximum((film - mean) ** 2 @ area / total, 0.0)))
+    mean = float(np.einsum("i,i->", film, area) / total)
+    deviation = film - mean
+    std = float(np.sqrt(max(np.einsum("i,i,i->", deviation, deviation, area) / total, 0.0)))
     error = np.abs(film - target_um) / target_um
 
     def share(selected: NDArray[np.bool_]) -> float:
