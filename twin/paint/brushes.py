@@ -25,6 +25,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+import numpy as np
+
 from twin.exceptions import FileFormatError, InvalidInputError
 from twin.paint.footprints import FOOTPRINT_MODELS, Footprint
 from twin.paths import asset_path
@@ -115,7 +117,7 @@ class BrushTable:
             InvalidInputError: naming the first unknown brush.
 
         """
-        for number in sorted({int(n) for n in numbers}):
+        for number in np.unique(np.asarray(numbers, dtype=np.int64)).tolist():
             if number != BRUSH_OFF:
                 self.get(number)
 

@@ -148,8 +148,8 @@ class Deposition:
         if b_raw.shape != (n,):
             raise InvalidInputError(f"add: brush shape {b_raw.shape}, expected ({n},)")
         for name, arr in (("t_s", t), ("pos_mm", pos), ("quat", q)):
-            bad = np.argwhere(~np.isfinite(arr))
-            if bad.size:
+            if not np.isfinite(arr).all():
+                bad = np.argwhere(~np.isfinite(arr))
                 raise InvalidInputError(f"add: {name} of sample {bad[0][0]} is not finite")
         norm = np.linalg.norm(q, axis=1)
         bad_q = np.flatnonzero(np.abs(1.0 - norm) > DEFAULT_QUAT_TOLERANCE)
