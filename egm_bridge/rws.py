@@ -7,6 +7,11 @@ an :class:`RwsError` that says what the controller answered (HTTP status, RWS co
 
 The Digest helpers (:func:`parse_digest_params`, :func:`digest_response`) are public because
 the virtual controller's server checks the same arithmetic.
+
+Beyond DESIGN §7's table, two RWS 1.0 requests put a robot program on the controller:
+:meth:`RwsClient.make_directory` (``POST /fileservice/{folder}``, ``fs-action=create``) and
+:meth:`RwsClient.load_module` (``POST /rw/rapid/tasks/{task}?action=loadmod``);
+:meth:`RwsClient.upload_modules` uploads module files and loads them.
 """
 
 import contextlib
@@ -15,8 +20,9 @@ import http.client
 import json
 import os
 import threading
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 from urllib.parse import quote, urlencode, urlsplit
 
@@ -516,6 +522,62 @@ class RwsClient:
     def list_files(self, path: str) -> list[str]:
         """Return the names in the folder ``path`` on the controller."""
         return [str(_field(s, "_title")) for s in self._get_states(f"fileservice/{path}")]
+
+    def make_directory(self, folder: str, name: str) -> None:
+        """Create the folder ``name`` (relative; ``a/b`` nests) inside ``folder`` (``$HOME``).
+
+        Raises:
+            RwsError: refused (the folder exists already, ``folder`` does not exist, ...).
+
+        """
+        form = {"fs-newname": name, "fs-action": "create"}
+        self.request("POST", f"fileservice/{folder}", form=form)
+
+    def load_module(self, controller_path: str, task: str = "T_ROB1", replace: bool = True) -> None:
+        """Load the RAPID module file ``controller_path`` (``$HOME/dir/EGM.mod``) into ``task``.
+
+        RWS 1.0 ``action=loadmod`` (not in DESIGN §7's table). With ``replace`` a loaded module
+        of the same name is replaced. RAPID must be stopped. A real IRC5 also wants RAPID
+        mastership for it, which this client does not request.
+
+        Raises:
+            RwsError: refused: no such file, the module does not parse (msg names file:line),
+                RAPID runs, or a module of that name is loaded and not ``replace``.
+
+        """
+        form = {"modulepath": controller_path, "replace": "true" if replace else "false"}
+        self._post(f"rw/rapid/tasks/{task}", "loadmod", form)
+
+    def upload_modules(
+        self,
+        files: Iterable[str | os.PathLike[str]],
+        folder: str = "$HOME/paint_twin",
+        task: str = "T_ROB1",
+        replace: bool = True,
+    ) -> list[str]:
+        """Upload each module file into ``folder`` (created when missing) and load it into ``task``.
+
+        ``folder`` is ``$VARIABLE/name`` (one folder below a controller variable). Returns the
+        controller paths loaded, in order.
+
+        Raises:
+            RwsError: an upload or a load was refused (the modules before it stay loaded).
+            OSError: a local file cannot be read.
+
+        """
+        parent, _, name = folder.rstrip("/").rpartition("/")
+        if not parent or not name:
+            raise RwsError("-", folder, None, None, "folder must be $VARIABLE/name")
+        if name not in self.list_files(parent):
+            self.make_directory(parent, name)
+        loaded = []
+        for file in files:
+            local = Path(file)
+            controller_path = f"{parent}/{name}/{local.name}"
+            self.upload_file(controller_path, local.read_bytes())
+            self.load_module(controller_path, task, replace)
+            loaded.append(controller_path)
+        return loaded
 
     def ramdisk_path(self) -> str:
         """Return the controller's RAM disk path (a file service path)."""

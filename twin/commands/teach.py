@@ -6,8 +6,9 @@
   recording was written, 1 when the recording was stopped by the reach or tracking guard (what
   was recorded is still written) or nothing was recorded, 2 on bad input.
 - ``twin teach online --controller twin://|http://HOST:PORT [--egm-port 6510] --tracker ...
-  -o REC.csv [--json]``: online teaching against a controller running the Online Teaching
-  program; ``twin://`` starts a virtual one in this process (lockstep for sim/replay trackers).
+  [--no-load-program] -o REC.csv [--json]``: online teaching with the Online Teaching
+  program; ``twin://`` starts a virtual one in this process (lockstep for sim/replay trackers);
+  over ``http://`` the modules are uploaded and loaded over RWS first (``loadmod``).
   The recording holds the robot's feedback with joints. Exit codes as for ``offline`` (1 also
   when the controller stopped EGM or fell silent).
 - ``twin teach calibrate --origin X,Y,Z --x-point X,Y,Z --y-point X,Y,Z -o CAL.json``: the
@@ -109,6 +110,13 @@ def register(subparsers: Any) -> None:
         "--egm-host",
         default="127.0.0.1",
         help="local address the EGM sensor binds (a real IRC5 needs the PC's LAN address)",
+    )
+    online.add_argument(
+        "--load-program",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="http://: upload the Online Teaching modules and load them over RWS before "
+        "starting (default; --no-load-program when they are loaded already)",
     )
     online.add_argument("--lock-orientation", action="store_true", help="keep the TCP attitude")
     online.add_argument(
@@ -299,6 +307,10 @@ def run_online(args: argparse.Namespace) -> int:
             url = args.controller
         rws = stack.enter_context(RwsClient(url))
         program = RwsProgramLink(rws)
+        if not virtual and args.load_program:
+            from twin.controller.programs import program_files
+
+            program.load_program(program_files("online-teaching"))  # stops, loads, resets PP
         program.set_work_object(setup.wobj)
         if not virtual:
             rws.start()

@@ -6,6 +6,8 @@ session drives them through a :class:`ProgramLink`; :class:`RwsProgramLink` does
 (``egm_bridge.RwsClient``), the same for a virtual and a real controller.
 """
 
+import os
+from collections.abc import Iterable
 from typing import Protocol
 
 from egm_bridge import RwsClient
@@ -16,6 +18,8 @@ TEACH_MODULE = "EGM"
 TEACH_WOBJ_VARIABLE = "wobjTeach"
 """PERS wobjdata of module EGM that the program guides EGM in (``EGMActPose``)."""
 UNUSED_AXES = (9e9,) * 6
+PROGRAM_FOLDER = "$HOME/OnlineTeaching"
+"""Controller folder the Online Teaching modules are uploaded into before loading."""
 
 
 class ProgramLink(Protocol):
@@ -53,6 +57,26 @@ class RwsProgramLink:
     def set_work_object(self, wobj: Pose) -> None:
         """Write ``EGM:wobjTeach`` (user frame = ``wobj``, object frame identity) over RWS."""
         self.set_variable(TEACH_WOBJ_VARIABLE, wobj_literal(wobj))
+
+    def load_program(
+        self, files: Iterable[str | os.PathLike[str]], folder: str = PROGRAM_FOLDER
+    ) -> list[str]:
+        """Stop RAPID, upload each module file into ``folder``, load it, reset the PP to main.
+
+        The modules replace loaded ones of the same name (RWS 1.0 ``loadmod``, beyond DESIGN
+        §7's table). Returns the controller paths loaded. Start the program with
+        ``rws.start()`` after writing the variables it needs (loading resets them).
+
+        Raises:
+            RwsError: the controller refused an upload, a load (a parse error names
+                file:line) or the program pointer reset.
+            OSError: a module file cannot be read.
+
+        """
+        self.rws.stop()
+        loaded = self.rws.upload_modules(files, folder, task=self.task)
+        self.rws.reset_program_pointer()
+        return loaded
 
 
 def wobj_literal(wobj: Pose) -> str:

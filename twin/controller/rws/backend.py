@@ -168,6 +168,22 @@ class RwsBackend(Protocol):
         """Return every RAPID task."""
         ...
 
+    def load_module(self, task: str, path: str, source: str, replace: bool) -> None:
+        """Load the RAPID module ``source`` (read from the controller file ``path``) into ``task``.
+
+        A module of the same name is replaced when ``replace`` (its data start again from their
+        declarations). Not in DESIGN §7's table: RWS 1.0 ``action=loadmod``, served so a client
+        can upload the robot program and load it, as on a real IRC5.
+
+        Raises:
+            RwsNotFoundError: no such task.
+            RwsControllerError: RAPID runs (``SYS_CTRL_E_EXEC_STATE``), the module does not
+                parse (``SYS_CTRL_E_RAPID_SYNTAX_ERROR``, message with path:line:col), or a
+                module of that name is loaded and not ``replace`` (``SYS_CTRL_E_MOD_AMBNAME``).
+
+        """
+        ...
+
     def set_task_active(self, task: str, active: bool) -> None:
         """Select or deselect ``task`` for execution.
 

@@ -2,15 +2,24 @@
 
 The controller has one task (T_ROB1) and one robot (ROB_1) and reports its own errors; this
 adapter only translates them (unknown names -> 404, bad values -> 400, forbidden states -> 400)
-and keeps what RWS has but the controller does not model: the task selection flag and the
-cycle mode the program was started with.
+and keeps what RWS has but the controller does not model: the task selection flag, the
+cycle mode the program was started with, and modules loaded over RWS that do not link yet.
+
+``loadmod`` (not in DESIGN §7's table; RWS 1.0 ``POST /rw/rapid/tasks/{task}?action=loadmod``)
+parses the uploaded file, puts it into T_ROB1's module set (replacing the module of the same
+name) and links the set into a new RAPID runner. A set that does not link yet (a call to a
+routine of a module still to come, no ``main``) is kept as loaded-but-unlinked, as RobotWare
+keeps a task with semantic errors: loading goes on, and start or resetpp says why it cannot.
 """
 
 import threading
 
+from rapid import parse_module
+from rapid.ast import Module, key
 from rapid.exceptions import RapidError
 from twin.controller.controller import ControllerStateError, VirtualController
-from twin.controller.rapid_runner import RapidRuntimeError
+from twin.controller.rapid_instructions import build_handlers
+from twin.controller.rapid_runner import RapidProgramError, RapidRunner, RapidRuntimeError
 from twin.controller.rws.backend import (
     NO_EXTAX,
     ElogEntry,
@@ -21,7 +30,15 @@ from twin.controller.rws.backend import (
     TaskInfo,
 )
 from twin.controller.rws.elog import elog_entry
-from twin.controller.rws.errors import RwsInvalidValueError, RwsNotFoundError, RwsStateError
+from twin.controller.rws.errors import (
+    SYS_CTRL_E_EXEC_STATE,
+    SYS_CTRL_E_MOD_AMBNAME,
+    SYS_CTRL_E_RAPID_SYNTAX_ERROR,
+    RwsControllerError,
+    RwsInvalidValueError,
+    RwsNotFoundError,
+    RwsStateError,
+)
 from twin.exceptions import InvalidInputError
 
 TASK = "T_ROB1"
@@ -38,6 +55,9 @@ class ControllerBackend:
         self._lock = threading.Lock()
         self._cycle = "asis"
         self._task_active = True
+        # Modules loaded over RWS that do not link yet, and the link error (while the
+        # controller has no runner; a program loaded another way supersedes them).
+        self._unlinked: tuple[tuple[Module, ...], str] | None = None
 
     def _check_task(self, task: str) -> None:
         if task.upper() != TASK:
@@ -49,9 +69,18 @@ class ControllerBackend:
             cycle = self._cycle
         return ExecutionState(self._controller.rapid_running(), cycle)
 
+    def _link_error(self) -> str | None:
+        """Why the modules loaded over RWS do not form a program (None when they do)."""
+        if self._unlinked is None or self._controller.runner is not None:
+            return None
+        return self._unlinked[1]
+
     def start_execution(self, cycle: str) -> None:
         """See RwsBackend."""
         with self._lock:
+            error = self._link_error()
+            if error is not None:
+                raise RwsStateError(f"cannot start RAPID: {TASK} has errors: {error}")
             if not self._task_active:
                 raise RwsStateError(f"cannot start RAPID: task {TASK} is deactivated")
             try:
@@ -66,6 +95,10 @@ class ControllerBackend:
 
     def reset_program_pointer(self) -> None:
         """See RwsBackend."""
+        with self._lock:
+            error = self._link_error()
+        if error is not None:
+            raise RwsStateError(f"cannot reset the program pointer: {TASK} has errors: {error}")
         try:
             self._controller.reset_pp()
         except ControllerStateError as exc:
@@ -78,7 +111,74 @@ class ControllerBackend:
         excstate = "started" if running else "stopped" if ended else "ready"
         with self._lock:
             active = self._task_active
-        return (TaskInfo(TASK, "normal", "linked", excstate, active, True),)
+            taskstate = (
+                "loaded"
+                if self._link_error() is not None
+                else "empty"
+                if self._controller.runner is None
+                else "linked"
+            )
+        return (TaskInfo(TASK, "normal", taskstate, excstate, active, True),)
+
+    def load_module(self, task: str, path: str, source: str, replace: bool) -> None:
+        """See RwsBackend: parse, put into T_ROB1's module set, link (or keep it unlinked).
+
+        PERS data of the other modules keep their current values; the loaded module's data
+        start from their declarations.
+        """
+        self._check_task(task)
+        try:
+            module = parse_module(source, path)
+        except RapidError as exc:
+            raise RwsControllerError(
+                f"loadmod {path}: {exc}", SYS_CTRL_E_RAPID_SYNTAX_ERROR
+            ) from exc
+        controller = self._controller
+        # The controller lock keeps its tick thread off the runner while it is swapped.
+        # VirtualController has no public "load one module into the program" method yet.
+        with self._lock, controller._lock:
+            if controller.rapid_running():
+                raise RwsControllerError(
+                    f"loadmod {path}: RAPID runs in {TASK}: stop it before loading a module",
+                    SYS_CTRL_E_EXEC_STATE,
+                )
+            old = controller.runner
+            current = self._task_modules()
+            wanted = key(module.name)
+            if any(key(m.name) == wanted for m in current):
+                if not replace:
+                    raise RwsControllerError(
+                        f"loadmod {path}: module {module.name} is loaded in {TASK} already "
+                        "(replace=true replaces it)",
+                        SYS_CTRL_E_MOD_AMBNAME,
+                    )
+                modules = tuple(module if key(m.name) == wanted else m for m in current)
+            else:
+                modules = (*current, module)
+            try:
+                instructions, functions = build_handlers(controller)
+                runner = RapidRunner(
+                    list(modules),
+                    instructions,
+                    functions,
+                    controller.signals.has,
+                    controller.signals.get,
+                )
+            except RapidProgramError as exc:
+                controller.runner = None
+                self._unlinked = (modules, str(exc))
+                return
+            if old is not None:
+                _keep_persistents(old, runner, module.name)
+            controller.runner = runner
+            self._unlinked = None
+
+    def _task_modules(self) -> tuple[Module, ...]:
+        """The modules of T_ROB1 now: the runner's, else those loaded but not linked."""
+        runner = self._controller.runner
+        if runner is not None:
+            return tuple(runner.modules)
+        return self._unlinked[0] if self._unlinked is not None else ()
 
     def set_task_active(self, task: str, active: bool) -> None:
         """See RwsBackend."""
@@ -176,3 +276,18 @@ class ControllerBackend:
     def event_log(self) -> tuple[ElogEntry, ...]:
         """See RwsBackend."""
         return tuple(elog_entry(e) for e in self._controller.events.entries())
+
+
+def _keep_persistents(old: RapidRunner, new: RapidRunner, reloaded: str) -> None:
+    """Give PERS data of modules other than ``reloaded`` their values in ``old`` (same type)."""
+    for name, slot in new.globals.items():
+        before = old.globals.get(name)
+        if (
+            slot.storage == "PERS"
+            and before is not None
+            and key(slot.module) != key(reloaded)
+            and key(before.module) == key(slot.module)
+            and key(before.type_name) == key(slot.type_name)
+            and before.dims == slot.dims
+        ):
+            slot.value = before.value

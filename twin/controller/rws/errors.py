@@ -54,3 +54,34 @@ class RwsMethodNotAllowedError(RwsRequestError):
 
     http_status = 405
     rws_code = -1073445861
+
+
+# RobotWare return codes of the loadmod and directory cases. RWS 1.0 answers every loadmod
+# failure with 400 BAD REQUEST and one of these in ``_embedded.status.code`` (the Application
+# Manual - Robot Web Services, "Load RAPID module", lists only 400). The numbers follow the
+# SYS_CTRL_E_* return-code table as public RWS clients reproduce it; unconfirmed on a controller.
+SYS_CTRL_E_EXEC_STATE = -1073442809
+"""The task's execution state forbids it (RAPID runs: stop it first)."""
+SYS_CTRL_E_RAPID_SYNTAX_ERROR = -1073442803
+"""The module does not parse."""
+SYS_CTRL_E_RAPID_SEMANTIC_ERROR = -1073442802
+"""The module parses but its declarations do not make sense (a name declared twice, ...)."""
+SYS_CTRL_E_MOD_AMBNAME = -1073442813
+"""A module of that name is loaded already (and ``replace`` is false)."""
+SYS_CTRL_E_INVALID_PROGRAMFILE = -1073442814
+"""Not a RAPID module file (extension other than .mod/.modx/.sys, or not text)."""
+SYS_CTRL_E_FILE_NOT_FOUND = -1073438708
+"""``modulepath`` names no file."""
+SYS_CTRL_E_DIR_EXIST = -1073438712
+"""The directory to create exists already."""
+
+
+class RwsControllerError(RwsRequestError):
+    """A 400 whose ``_embedded.status.code`` is the RobotWare return code of the case."""
+
+    http_status = 400
+
+    def __init__(self, msg: str, rws_code: int) -> None:
+        """``msg`` says what and where; ``rws_code`` is one of the ``SYS_CTRL_E_*`` above."""
+        super().__init__(msg)
+        self.rws_code = rws_code

@@ -13,7 +13,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from twin.controller.rws.errors import RwsForbiddenError, RwsNotFoundError
+from twin.controller.rws.errors import (
+    SYS_CTRL_E_DIR_EXIST,
+    RwsControllerError,
+    RwsForbiddenError,
+    RwsNotFoundError,
+)
 from twin.files import write_bytes_atomic
 
 DEFAULT_ALIASES: Mapping[str, str] = {"HOME": "HOME", "TEMP": "TEMP", "RAMDISK": "TEMP"}
@@ -125,6 +130,25 @@ class FileRoot:
         existed = path.exists()
         write_bytes_atomic(path, data)
         return not existed
+
+    def make_directory(self, segments: Sequence[str], name: str) -> None:
+        """Create the folder ``name`` (relative, may be nested: ``a/b``) in the folder ``segments``.
+
+        Raises:
+            RwsForbiddenError: see :meth:`resolve` (for the parent joined with ``name``).
+            RwsNotFoundError: the parent folder does not exist.
+            RwsControllerError: the folder exists already (``SYS_CTRL_E_DIR_EXIST``), or a file
+                of that name does.
+
+        """
+        parent = self.resolve(segments)
+        if not parent.is_dir():
+            raise RwsNotFoundError(f"fileservice: no folder {'/'.join(segments)!r}")
+        target = self.resolve([*segments, *name.split("/")])
+        where = "/".join([*segments, name])
+        if target.exists():
+            raise RwsControllerError(f"fileservice: {where!r} exists already", SYS_CTRL_E_DIR_EXIST)
+        target.mkdir(parents=True)
 
     def delete(self, segments: Sequence[str]) -> None:
         """Delete a file or an empty folder.

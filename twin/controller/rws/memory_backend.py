@@ -10,8 +10,11 @@ import threading
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from rapid import ast, parse_module
 from rapid.exceptions import RapidError
-from rapid.literals import format_literal, parse_literal
+from rapid.literals import format_literal, parse_literal, value_from_expr
+from rapid.types import NONVALUE_TYPES, resolve_type
+from rapid.values import default_value
 from twin.controller.event_log import (
     CODE_MOTORS_OFF,
     CODE_MOTORS_ON,
@@ -30,7 +33,16 @@ from twin.controller.rws.backend import (
     TaskInfo,
 )
 from twin.controller.rws.elog import elog_entry
-from twin.controller.rws.errors import RwsInvalidValueError, RwsNotFoundError, RwsStateError
+from twin.controller.rws.errors import (
+    SYS_CTRL_E_EXEC_STATE,
+    SYS_CTRL_E_MOD_AMBNAME,
+    SYS_CTRL_E_RAPID_SEMANTIC_ERROR,
+    SYS_CTRL_E_RAPID_SYNTAX_ERROR,
+    RwsControllerError,
+    RwsInvalidValueError,
+    RwsNotFoundError,
+    RwsStateError,
+)
 from twin.controller.signals import SignalTable
 from twin.exceptions import InvalidInputError
 
@@ -92,12 +104,15 @@ class InMemoryBackend:
         self._variables: dict[tuple[str, str], VariableSpec] = {}
         self._values: dict[tuple[str, str], str] = {}
         for spec in variables:
-            value = parse_literal(spec.literal, spec.type_name, spec.dims, spec.name)
-            key = (spec.task.lower(), spec.name.lower())
-            self._variables[key] = spec
-            self._values[key] = format_literal(value)
+            self._declare(spec)
         self._joints = JointTargetValue((0.0,) * 6, NO_EXTAX)
         self._pose = RobTargetValue((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), (0, 0, 0, 0), NO_EXTAX)
+
+    def _declare(self, spec: VariableSpec) -> None:
+        value = parse_literal(spec.literal, spec.type_name, spec.dims, spec.name)
+        key = (spec.task.lower(), spec.name.lower())
+        self._variables[key] = spec
+        self._values[key] = format_literal(value)
 
     def set_position(self, joints: JointTargetValue, pose: RobTargetValue) -> None:
         """Set what jointtarget and robtarget report."""
@@ -154,6 +169,56 @@ class InMemoryBackend:
             if self._running:
                 raise RwsStateError(f"cannot change the selection of {task}: RAPID runs")
             self._active[task] = active
+
+    def load_module(self, task: str, path: str, source: str, replace: bool) -> None:
+        """See RwsBackend: the module's value data become readable RAPID data of ``task``.
+
+        Non-value data (``egmident``, ...) have no literal and are not served. A declaration
+        whose size or initial value is not a constant literal is refused (semantic error).
+        """
+        names = {t.lower(): t for t in self._task_names}
+        if task.lower() not in names:
+            raise RwsNotFoundError(f"no RAPID task {task!r}")
+        try:
+            module = parse_module(source, path)
+        except RapidError as exc:
+            raise RwsControllerError(
+                f"loadmod {path}: {exc}", SYS_CTRL_E_RAPID_SYNTAX_ERROR
+            ) from exc
+        task_name = names[task.lower()]
+        try:
+            specs = [_variable_spec(task_name, module.name, d) for d in module.data]
+        except RapidError as exc:
+            raise RwsControllerError(
+                f"loadmod {path}: {exc}", SYS_CTRL_E_RAPID_SEMANTIC_ERROR
+            ) from exc
+        with self._lock:
+            if self._running:
+                raise RwsControllerError(
+                    f"loadmod {path}: RAPID runs in {task_name}: stop it before loading a module",
+                    SYS_CTRL_E_EXEC_STATE,
+                )
+            mine = {k for k, v in self._variables.items() if k[0] == task_name.lower()}
+            same = {k for k in mine if self._variables[k].module.lower() == module.name.lower()}
+            if same and not replace:
+                raise RwsControllerError(
+                    f"loadmod {path}: module {module.name} is loaded in {task_name} already "
+                    "(replace=true replaces it)",
+                    SYS_CTRL_E_MOD_AMBNAME,
+                )
+            for spec in specs:
+                clash = (task_name.lower(), spec.name.lower())
+                if clash in mine - same:
+                    other = self._variables[clash].module
+                    raise RwsControllerError(
+                        f"loadmod {path}: data {spec.name} is declared in module {other} too",
+                        SYS_CTRL_E_RAPID_SEMANTIC_ERROR,
+                    )
+            for k in same:
+                del self._variables[k], self._values[k]
+            for spec in specs:
+                if resolve_type(spec.type_name) not in NONVALUE_TYPES:
+                    self._declare(spec)
 
     def motors_on(self) -> bool:
         """See RwsBackend."""
@@ -250,3 +315,25 @@ class InMemoryBackend:
     def event_log(self) -> tuple[ElogEntry, ...]:
         """See RwsBackend."""
         return tuple(elog_entry(e) for e in self.events.entries())
+
+
+def _variable_spec(task: str, module: str, decl: ast.DataDecl) -> VariableSpec:
+    """The VariableSpec of a module data declaration (constant sizes and initial value).
+
+    Raises:
+        RapidError: a size or initial value is not a literal (position in the message).
+
+    """
+    const = decl.storage == "CONST"
+    if resolve_type(decl.type_name) in NONVALUE_TYPES:
+        return VariableSpec(task, module, decl.name, decl.type_name, "", (), const)
+    dims = tuple(
+        int(value_from_expr(d, "num", (), f"size of {decl.name}"))  # type: ignore[call-overload]
+        for d in decl.dims
+    )
+    value = (
+        default_value(decl.type_name, dims)
+        if decl.init is None
+        else value_from_expr(decl.init, decl.type_name, dims, decl.name)
+    )
+    return VariableSpec(task, module, decl.name, decl.type_name, format_literal(value), dims, const)

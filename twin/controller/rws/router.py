@@ -3,6 +3,12 @@
 Every row of DESIGN §7 except ``/logout`` (which ends the session, so the server handles it).
 Form and query values are validated here, before the backend sees them; a bad value is a 400
 whose message names the field and what is allowed.
+
+Two RWS 1.0 requests beyond DESIGN §7's table, so that a client can put the robot program on
+the controller and load it as on a real IRC5: ``POST /rw/rapid/tasks/{task}?action=loadmod``
+(form ``modulepath`` = a file service path such as ``$HOME/dir/EGM.mod``, ``replace``
+true/false, default false; 204, or 400 with a RobotWare return code) and
+``POST /fileservice/{folder}`` with ``fs-action=create`` and ``fs-newname`` (201).
 """
 
 import math
@@ -12,6 +18,9 @@ from dataclasses import dataclass, field
 from twin.controller.rws import representation as rep
 from twin.controller.rws.backend import RwsBackend
 from twin.controller.rws.errors import (
+    SYS_CTRL_E_FILE_NOT_FOUND,
+    SYS_CTRL_E_INVALID_PROGRAMFILE,
+    RwsControllerError,
     RwsInvalidValueError,
     RwsMethodNotAllowedError,
     RwsNotFoundError,
@@ -42,6 +51,8 @@ _STOP_CHOICES: Mapping[str, tuple[str, ...]] = {
     "usetsp": ("normal", "alltsk"),
 }
 _STOP_DEFAULTS = {"stopmode": "stop", "usetsp": "normal"}
+MODULE_SUFFIXES = (".mod", ".modx", ".sys")
+"""File name endings ``loadmod`` accepts (RAPID program and system modules)."""
 
 
 @dataclass(frozen=True)
@@ -199,9 +210,36 @@ class RwsRouter:
             raise RwsNotFoundError(f"no RAPID task {name!r} (tasks: {', '.join(tasks)})")
         if request.method == "GET":
             return _json(self._href(request), rep.task(tasks[name]))
-        action = _action(request, ("activate", "deactivate"))
-        self._backend.set_task_active(name, action == "activate")
+        action = _action(request, ("activate", "deactivate", "loadmod"))
+        if action == "loadmod":
+            self._load_module(name, request)
+        else:
+            self._backend.set_task_active(name, action == "activate")
         return NO_CONTENT
+
+    def _load_module(self, task: str, request: RwsRequest) -> None:
+        """``loadmod``: read ``modulepath`` through the file service and hand it to the backend."""
+        path = _required(request.form, "modulepath")
+        replace = _choice(request.form, "replace", ("true", "false"), "false") == "true"
+        if not path.lower().endswith(MODULE_SUFFIXES):
+            raise RwsControllerError(
+                f"modulepath={path!r}: not a RAPID module file ({', '.join(MODULE_SUFFIXES)})",
+                SYS_CTRL_E_INVALID_PROGRAMFILE,
+            )
+        try:
+            data = self._files.read(path.split("/"))
+        except RwsNotFoundError as exc:
+            raise RwsControllerError(
+                f"modulepath={path!r}: no such file on the controller", SYS_CTRL_E_FILE_NOT_FOUND
+            ) from exc
+        try:
+            source = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise RwsControllerError(
+                f"modulepath={path!r}: not UTF-8 text (byte {exc.start})",
+                SYS_CTRL_E_INVALID_PROGRAMFILE,
+            ) from exc
+        self._backend.load_module(task, path, source, replace)
 
     def _ctrlstate(self, request: RwsRequest) -> RwsReply:
         self._method(request, "GET", "POST")
@@ -319,7 +357,12 @@ class RwsRouter:
 
     def _fileservice(self, request: RwsRequest) -> RwsReply:
         path = request.segments[1:]
-        self._method(request, "GET", "PUT", "DELETE")
+        self._method(request, "GET", "PUT", "DELETE", "POST")
+        if request.method == "POST":
+            _choice(request.form, "fs-action", ("create",), "")
+            name = _required(request.form, "fs-newname")
+            self._files.make_directory(path, name)
+            return RwsReply(201, b"", rep.JSON_CONTENT_TYPE)
         if request.method == "PUT":
             created = self._files.write(path, request.body)
             return RwsReply(201, b"", rep.JSON_CONTENT_TYPE) if created else NO_CONTENT
