@@ -181,10 +181,12 @@ class ArmPhysics:
         MuJoCo call (its two substeps run in C).
         """
         ctrl = np.asarray(q_ref_rad, dtype=np.float64) + self._lead_s * speed_ref_rad_s
+        if not self._views:
+            return np.array([self.step_tick(c) for c in ctrl])
         measured = np.empty_like(ctrl)
-        model, data, act, qadr = self.model, self.data, self._act, self._qadr
+        model, data, ctrl_view, qpos_view = self.model, self.data, self._ctrl, self._qpos
         for k in range(ctrl.shape[0]):
-            data.ctrl[act] = ctrl[k]
+            ctrl_view[:] = ctrl[k]
             mujoco.mj_step(model, data, SUBSTEPS_PER_TICK)
-            measured[k] = data.qpos[qadr]
+            measured[k] = qpos_view
         return measured
