@@ -21,7 +21,8 @@ The virtual controller's pattern (``deposit_s_program_pattern``: CPU time, best 
 speed at 10 m/s^2, the gun dipping up to ``SERVO_DIP_MM`` while it accelerates (as a servo
 lags), sampled every 4 ms (about 61 s, 15,300 samples) and fed in adds of 250 samples (the
 controller's batches), then the score (``Deposition.score``) as the controller reads it at the
-end. ``deposit_s_program_pattern_wall`` is the same run's wall time.
+end; loading the part and the brush table (once per run in the controller) is included.
+``deposit_s_program_pattern_wall`` is the same run's wall time.
 
 Usage: ``python benchmarks/paint.py [--json]``
 """
@@ -34,7 +35,7 @@ import numpy as np
 
 from twin.paint import BrushTable, Deposition, DepositionSettings, Workpiece, load_brush_table
 from twin.paint.reference import naive_film_mm
-from twin.paint.workpieces import curved_panel, flat_panel
+from twin.paint.workpieces import curved_panel, flat_panel, load_workpiece
 from twin.rotations import axis_angle_to_quat, quat_multiply
 from twin.units import deg_to_rad
 
@@ -150,15 +151,16 @@ def program_samples() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 
 
 def program_pattern_s(
-    brushes: BrushTable, samples: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
 ) -> tuple[float, float]:
-    """Best CPU and wall time [s] of the controller's pattern: 250-sample adds, then the score."""
-    part = flat_panel()
-    part.areas_mm2  # noqa: B018 (the cell grid is built once per part, not per run)
+    """Best CPU and wall time [s] of the controller's pattern: 250-sample adds, then the score.
+
+    As in a program run, the part and the brush table are loaded inside the timing.
+    """
     best_cpu = best_wall = float("inf")
     for _ in range(PROGRAM_REPEATS):
         cpu, wall = time.process_time(), time.perf_counter()
-        deposition = Deposition(part, brushes)
+        deposition = Deposition(load_workpiece("flat_panel"), load_brush_table())
         for first in range(0, samples[0].size, PROGRAM_ADD_SAMPLES):
             deposition.add(*(a[first : first + PROGRAM_ADD_SAMPLES] for a in samples))
         deposition.score(PROGRAM_TARGET_UM)
@@ -202,7 +204,7 @@ def main() -> int:
     varying_direct_s, direct_film = best_deposit_s(part, brushes, wobbling, EXTRA_REPEATS, direct)
     curved_s, _ = best_deposit_s(curved_panel(), brushes, curved_samples(), EXTRA_REPEATS)
     program = program_samples()
-    program_cpu_s, program_wall_s = program_pattern_s(brushes, program)
+    program_cpu_s, program_wall_s = program_pattern_s(program)
 
     cut = tuple(a[:NAIVE_SAMPLES] for a in samples)
     start = time.perf_counter()

@@ -43,6 +43,11 @@ class SurfacePatch(Protocol):
         """Number of cells along the two parameters."""
         ...
 
+    @property
+    def cell_area_mm2(self) -> float:
+        """Area of every cell [mm^2] (the cells of a patch are all alike)."""
+        ...
+
     def cell_grid(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Centres (n1, n2, 3) [mm], unit normals (n1, n2, 3), areas (n1, n2) [mm^2]."""
         ...
@@ -142,15 +147,21 @@ class PlanarPatch:
         columns = s2[:, None] * np.asarray(self.e2, float)
         return rows, columns, np.broadcast_to(self.normal, (n1, 3)).copy()
 
+    @property
+    def cell_area_mm2(self) -> float:
+        """Cell area ``d1 d2`` [mm^2]."""
+        d1, d2 = self.cell_size_mm
+        return d1 * d2
+
     def cell_grid(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Centres (n1, n2, 3) [mm], normals (n1, n2, 3), areas (n1, n2) [mm^2]."""
-        (n1, n2), (d1, d2) = self.shape, self.cell_size_mm
+        n1, n2 = self.shape
         rows, columns, normals = self.cell_rows_and_columns()
         centres = rows[:, None, :] + columns[None, :, :]
         return (
             centres,
             np.broadcast_to(normals[:, None, :], (n1, n2, 3)).copy(),
-            np.full((n1, n2), d1 * d2),
+            np.full((n1, n2), self.cell_area_mm2),
         )
 
     def ray_cell_coords(
@@ -281,13 +292,19 @@ class CylinderPatch:
         columns[:, 1] = (np.arange(n2) + 0.5) * dy
         return np.asarray(self.centre_mm, float) + self.radius_mm * radial, columns, radial
 
+    @property
+    def cell_area_mm2(self) -> float:
+        """Cell area ``R dtheta dy`` [mm^2]."""
+        dtheta, dy = self._steps()
+        return self.radius_mm * dtheta * dy
+
     def cell_grid(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Centres (n1, n2, 3) [mm], outward normals, areas ``R dtheta dy`` [mm^2]."""
-        (n1, n2), (dtheta, dy) = self.shape, self._steps()
+        n1, n2 = self.shape
         rows, columns, radial = self.cell_rows_and_columns()
         centres = rows[:, None, :] + columns[None, :, :]
         normals = np.broadcast_to(radial[:, None, :], (n1, n2, 3)).copy()
-        return centres, normals, np.full((n1, n2), self.radius_mm * dtheta * dy)
+        return centres, normals, np.full((n1, n2), self.cell_area_mm2)
 
     def ray_cell_coords(
         self, origins_mm: ArrayLike, dirs: ArrayLike

@@ -51,12 +51,11 @@ class Workpiece:
     concave: bool = False
 
     @cached_property
-    def _grids(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    def _grids(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         grids = [p.cell_grid() for p in self.patches]
         return (
             np.concatenate([g[0].reshape(-1, 3) for g in grids]),
             np.concatenate([g[1].reshape(-1, 3) for g in grids]),
-            np.concatenate([g[2].reshape(-1) for g in grids]),
         )
 
     @property
@@ -69,10 +68,10 @@ class Workpiece:
         """Unit outward normals (N, 3)."""
         return self._grids[1]
 
-    @property
+    @cached_property
     def areas_mm2(self) -> NDArray[np.float64]:
-        """Cell areas (N,) [mm^2]."""
-        return self._grids[2]
+        """Cell areas (N,) [mm^2] (without building the centres and normals)."""
+        return np.repeat([p.cell_area_mm2 for p in self.patches], np.diff(self.patch_offsets))
 
     @cached_property
     def patch_offsets(self) -> NDArray[np.int64]:
