@@ -11,7 +11,9 @@ the virtual controller's server checks the same arithmetic.
 Beyond DESIGN §7's table, two RWS 1.0 requests put a robot program on the controller:
 :meth:`RwsClient.make_directory` (``POST /fileservice/{folder}``, ``fs-action=create``) and
 :meth:`RwsClient.load_module` (``POST /rw/rapid/tasks/{task}?action=loadmod``);
-:meth:`RwsClient.upload_modules` uploads module files and loads them.
+:meth:`RwsClient.upload_modules` uploads module files and loads them, holding RAPID mastership
+(:meth:`RwsClient.mastership`, ``POST /rw/mastership/rapid?action=request|release``), which
+RobotWare requires for ``loadmod``.
 """
 
 import contextlib
@@ -20,7 +22,7 @@ import http.client
 import json
 import os
 import threading
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -537,8 +539,8 @@ class RwsClient:
         """Load the RAPID module file ``controller_path`` (``$HOME/dir/EGM.mod``) into ``task``.
 
         RWS 1.0 ``action=loadmod`` (not in DESIGN §7's table). With ``replace`` a loaded module
-        of the same name is replaced. RAPID must be stopped. A real IRC5 also wants RAPID
-        mastership for it, which this client does not request.
+        of the same name is replaced. RAPID must be stopped and a real IRC5 wants RAPID
+        mastership (:meth:`mastership`; :meth:`upload_modules` takes it).
 
         Raises:
             RwsError: refused: no such file, the module does not parse (msg names file:line),
@@ -547,6 +549,28 @@ class RwsClient:
         """
         form = {"modulepath": controller_path, "replace": "true" if replace else "false"}
         self._post(f"rw/rapid/tasks/{task}", "loadmod", form)
+
+    def request_mastership(self, domain: str = "rapid") -> None:
+        """Take mastership of ``domain`` (``rapid``, ``motion``, ``cfg``).
+
+        Raises:
+            RwsError: refused (another client holds it, manual mode without RMMP, ...).
+
+        """
+        self._post(f"rw/mastership/{domain}", "request")
+
+    def release_mastership(self, domain: str = "rapid") -> None:
+        """Give mastership of ``domain`` back."""
+        self._post(f"rw/mastership/{domain}", "release")
+
+    @contextlib.contextmanager
+    def mastership(self, domain: str = "rapid") -> Iterator[None]:
+        """Hold mastership of ``domain`` inside the ``with`` block (released even on errors)."""
+        self.request_mastership(domain)
+        try:
+            yield
+        finally:
+            self.release_mastership(domain)
 
     def upload_modules(
         self,
@@ -557,8 +581,8 @@ class RwsClient:
     ) -> list[str]:
         """Upload each module file into ``folder`` (created when missing) and load it into ``task``.
 
-        ``folder`` is ``$VARIABLE/name`` (one folder below a controller variable). Returns the
-        controller paths loaded, in order.
+        ``folder`` is ``$VARIABLE/name`` (one folder below a controller variable). The loads
+        hold RAPID mastership. Returns the controller paths loaded, in order.
 
         Raises:
             RwsError: an upload or a load was refused (the modules before it stay loaded).
@@ -571,12 +595,13 @@ class RwsClient:
         if name not in self.list_files(parent):
             self.make_directory(parent, name)
         loaded = []
-        for file in files:
-            local = Path(file)
-            controller_path = f"{parent}/{name}/{local.name}"
-            self.upload_file(controller_path, local.read_bytes())
-            self.load_module(controller_path, task, replace)
-            loaded.append(controller_path)
+        with self.mastership("rapid"):
+            for file in files:
+                local = Path(file)
+                controller_path = f"{parent}/{name}/{local.name}"
+                self.upload_file(controller_path, local.read_bytes())
+                self.load_module(controller_path, task, replace)
+                loaded.append(controller_path)
         return loaded
 
     def ramdisk_path(self) -> str:

@@ -201,3 +201,15 @@ def test_the_in_memory_backend_loads_modules_too(tmp_path):
         rws.start()
         error = _refused(rws.load_module, "$HOME/Extra.mod")
         assert error.code == SYS_CTRL_E_EXEC_STATE
+
+
+def test_mastership_is_granted_and_released(rws):
+    with rws.mastership("rapid"):
+        rws.request_mastership("cfg")
+        rws.release_mastership("cfg")
+    rws.request("POST", "rw/mastership", {"action": "request"}, {})
+    rws.request("POST", "rw/mastership", {"action": "release"}, {})
+    assert _refused(rws.request_mastership, "paint").status == 404
+    assert _refused(rws.request, "GET", "rw/mastership/rapid").status == 405
+    error = _refused(rws.request, "POST", "rw/mastership/rapid", {"action": "grab"}, {})
+    assert error.status == 400 and "request, release" in error.msg

@@ -11,6 +11,12 @@ Served (``json=1`` accepted anywhere; Digest or session cookie on every request)
 - ``GET /rw/motionsystem/mechunits/ROB_1/jointtarget``, ``.../robtarget?tool=&wobj=&coordinate=``
 - ``GET /rw/elog/0``; ``GET /ctrl/$RAMDISK``; ``GET /logout``
 - ``GET|PUT|DELETE /fileservice/{path}`` (a folder GET lists it)
+
+Beyond DESIGN §7's table (RWS 1.0, so a client can install the robot program as on an IRC5):
+
+- ``POST /rw/rapid/tasks/{task}?action=loadmod`` (``modulepath``, ``replace``)
+- ``POST /fileservice/{folder}`` (``fs-action=create``, ``fs-newname``)
+- ``POST /rw/mastership[/{domain}]?action=request|release`` (always granted)
 """
 
 from twin.controller.rws.backend import (
@@ -26,6 +32,7 @@ from twin.controller.rws.backend import (
 from twin.controller.rws.controller_backend import ControllerBackend
 from twin.controller.rws.digest import RWS_REALM, DigestCredentials
 from twin.controller.rws.errors import (
+    RwsControllerError,
     RwsForbiddenError,
     RwsInvalidValueError,
     RwsMethodNotAllowedError,
@@ -50,6 +57,7 @@ __all__ = [
     "RobTargetValue",
     "RwsBackend",
     "RwsConfig",
+    "RwsControllerError",
     "RwsForbiddenError",
     "RwsInvalidValueError",
     "RwsMethodNotAllowedError",

@@ -8,7 +8,9 @@ Two RWS 1.0 requests beyond DESIGN §7's table, so that a client can put the rob
 the controller and load it as on a real IRC5: ``POST /rw/rapid/tasks/{task}?action=loadmod``
 (form ``modulepath`` = a file service path such as ``$HOME/dir/EGM.mod``, ``replace``
 true/false, default false; 204, or 400 with a RobotWare return code) and
-``POST /fileservice/{folder}`` with ``fs-action=create`` and ``fs-newname`` (201).
+``POST /fileservice/{folder}`` with ``fs-action=create`` and ``fs-newname`` (201). With them
+``POST /rw/mastership[/{domain}]?action=request|release`` (204), which RobotWare wants before
+``loadmod``; the virtual controller serves one user, so mastership is always granted.
 """
 
 import math
@@ -51,6 +53,7 @@ _STOP_CHOICES: Mapping[str, tuple[str, ...]] = {
     "usetsp": ("normal", "alltsk"),
 }
 _STOP_DEFAULTS = {"stopmode": "stop", "usetsp": "normal"}
+MASTERSHIP_DOMAINS = ("cfg", "motion", "rapid")
 MODULE_SUFFIXES = (".mod", ".modx", ".sys")
 """File name endings ``loadmod`` accepts (RAPID program and system modules)."""
 
@@ -137,9 +140,11 @@ class RwsRouter:
             ("rw", "panel", "ctrlstate"): self._ctrlstate,
             ("rw", "panel", "opmode"): self._opmode,
             ("rw", "panel", "speedratio"): self._speedratio,
+            ("rw", "mastership"): self._mastership,
         }
         self._prefixes: tuple[tuple[tuple[str, ...], Callable[[RwsRequest], RwsReply]], ...] = (
             (("rw", "rapid", "tasks"), self._task),
+            (("rw", "mastership"), self._mastership),
             (("rw", "iosystem", "signals"), self._signal),
             (("rw", "rapid", "symbol", "data", "RAPID"), self._variable),
             (("rw", "motionsystem", "mechunits"), self._mechunit),
@@ -240,6 +245,18 @@ class RwsRouter:
                 SYS_CTRL_E_INVALID_PROGRAMFILE,
             ) from exc
         self._backend.load_module(task, path, source, replace)
+
+    def _mastership(self, request: RwsRequest) -> RwsReply:
+        """Request or release mastership of every domain or of one (always granted)."""
+        domains = request.segments[2:]
+        if len(domains) > 1 or (domains and domains[0] not in MASTERSHIP_DOMAINS):
+            raise RwsNotFoundError(
+                f"no resource /{'/'.join(request.segments)}: use /rw/mastership or "
+                f"/rw/mastership/{{{'|'.join(MASTERSHIP_DOMAINS)}}}"
+            )
+        self._method(request, "POST")
+        _action(request, ("request", "release"))
+        return NO_CONTENT
 
     def _ctrlstate(self, request: RwsRequest) -> RwsReply:
         self._method(request, "GET", "POST")
