@@ -10,6 +10,7 @@ Joint values are in rad, positions in m (mm only through :class:`twin.pose.Pose`
 
 import itertools
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +38,7 @@ FloatArray = NDArray[np.float64]
 
 BRANCH_COUNT = 8
 _TWO_PI = 2.0 * np.pi
+_FLOAT64 = np.dtype(np.float64)
 
 
 @dataclass(frozen=True)
@@ -349,11 +351,15 @@ def _seed_floats(seed_q_rad: ArrayLike) -> list[float]:
         InvalidInputError: ``seed_q_rad`` is not 6 finite values.
 
     """
-    try:
-        seed = [float(v) for v in seed_q_rad]  # type: ignore[union-attr]
-        plain = len(seed) == 6 and math.isfinite(sum(seed))
-    except (TypeError, ValueError):
-        plain = False
+    if type(seed_q_rad) is np.ndarray and seed_q_rad.dtype is _FLOAT64 and seed_q_rad.shape == (6,):
+        seed = seed_q_rad.tolist()  # the floats float(v) gives, without 6 numpy scalars
+        plain = math.isfinite(sum(seed))
+    else:
+        try:
+            seed = list(map(float, seed_q_rad))  # type: ignore[call-overload]
+            plain = len(seed) == 6 and math.isfinite(sum(seed))
+        except (TypeError, ValueError):
+            plain = False
     if plain:
         return seed
     array = joint_array(seed_q_rad, "seed_q_rad")
@@ -362,19 +368,46 @@ def _seed_floats(seed_q_rad: ArrayLike) -> list[float]:
     return array.tolist()
 
 
+def _first_pair(branch_hint: int | None) -> int:
+    """The shoulder/elbow pair (``branch >> 1``) to try first for ``branch_hint``.
+
+    Raises:
+        InvalidInputError: ``branch_hint`` is neither None nor a branch 0..7.
+
+    """
+    if branch_hint is None:
+        return 0
+    try:
+        hint = operator.index(branch_hint)
+    except TypeError:
+        hint = -1
+    if isinstance(branch_hint, bool) or not 0 <= hint < BRANCH_COUNT:
+        raise InvalidInputError(
+            f"branch_hint: expected a branch 0..{BRANCH_COUNT - 1} or None, got {branch_hint!r}"
+        )
+    return hint >> 1
+
+
 def nearest_branch(
     pos_mm: ArrayLike,
     quat: ArrayLike,
     seed_q_rad: ArrayLike,
     variant: RobotVariant = DEFAULT_VARIANT,
     tool: Tool = TOOL0,
+    branch_hint: int | None = None,
 ) -> IkSolution | None:
     """The IK branch nearest ``seed_q_rad``, every joint on its ``+-360 deg`` copy nearest the seed.
 
     What a controller following pose references tick by tick needs (EGM pose mode: the branch
     nearest the current configuration, continuous across ticks): one pose in float math, no
     Pose objects, joint limits NOT applied (the caller supervises them). At an exact wrist
-    singularity axis 4 keeps its seed value.
+    singularity axis 4 keeps its seed value. Ties go to the lower branch.
+
+    ``branch_hint`` only makes the call cheaper: with the branch of the previous tick's answer,
+    that branch's shoulder/elbow pair is computed first and the other pairs are skipped when a
+    lower bound on their distance proves they cannot be nearer (about a third of the work of
+    the full search; see :func:`twin.robot.single_pose.nearest_unwrapped` for the proof). The
+    answer is exactly the same for every hint, right or wrong, and without one.
 
     Args:
         pos_mm: TCP position in the base frame [mm], 3 values.
@@ -382,20 +415,24 @@ def nearest_branch(
         seed_q_rad: the current joints [rad], 6 values.
         variant: robot variant.
         tool: the tool whose TCP the pose describes.
+        branch_hint: a branch 0..7 likely to be the answer (``IkSolution.branch`` of the
+            previous tick), or None.
 
     Returns:
         The solution (``q_rad`` unwrapped to the seed, its branch), or None when the wrist
         centre is out of the arm's reach (no branch exists).
 
     Raises:
-        InvalidInputError: a value is not finite, or the wrong count.
+        InvalidInputError: a value is not finite, or the wrong count; ``branch_hint`` is not a
+            branch 0..7 or None.
 
     """
     seed = _seed_floats(seed_q_rad)
     try:
-        pos = [float(v) / MM_PER_M for v in pos_mm]  # type: ignore[union-attr]
-        rows = quat_rows([float(v) for v in quat])  # type: ignore[union-attr]
-        plain = len(pos) == 3 and math.isfinite(sum(pos) + sum(rows))
+        x, y, z = map(float, pos_mm)  # type: ignore[call-overload]
+        pos = (x / MM_PER_M, y / MM_PER_M, z / MM_PER_M)
+        rows = quat_rows(tuple(map(float, quat)))  # type: ignore[call-overload]
+        plain = math.isfinite(sum(pos) + sum(rows))
     except (TypeError, ValueError):
         plain = False
     if not plain:
@@ -403,5 +440,6 @@ def nearest_branch(
             f"pose: expected 3 finite positions [mm] and 4 finite quaternion values, got "
             f"{pos_mm!r}, {quat!r}"
         )
-    found = nearest_unwrapped(branch_angles(pos, rows, arm_constants(variant, tool), seed[3]), seed)
+    k = arm_constants(variant, tool)
+    found = nearest_unwrapped(pos, rows, k, seed, _first_pair(branch_hint))
     return None if found is None else IkSolution(q_rad=found[0], branch=found[1])

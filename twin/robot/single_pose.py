@@ -206,16 +206,17 @@ class SingleBranches:
         return self.exists[branch >> 2]
 
 
-def _branch_pairs(
-    pos_m: Sequence[float], rot: Sequence[float], k: ArmConstants, q4_hint_rad: float
-) -> Iterator[tuple[bool, Joints, Joints, float, float]]:
-    """The branches two by two (shoulder, elbow; both wrist choices), in branch order.
+_Frame = tuple[float, ...]
+"""``(rho, cos1, sin1, front, dz, r00, r01, r02, r10, r11, r12, r20, r21, r22)``: the wrist
+centre's distance [m] from axis 1, the direction of axis 1 towards it, its height [m] above
+joint 2, and the flange rotation rows (see :func:`_wrist_frame`)."""
+_Shoulder = tuple[bool, float, float, float, tuple[float, ...]]
+"""``(exists, d2 [m^2], sin_q3, root = |cos q3|, terms)`` of one shoulder choice; ``terms`` are
+what :func:`_wrist_pair` needs of it (see :func:`_shoulder`)."""
 
-    Yields ``(exists, wrist positive, wrist negative, rho [m], d2 [m^2])``: whether the wrist
-    centre is within reach for this shoulder choice, the two joint tuples, the wrist centre's
-    distance from axis 1 and its squared distance from joint 2. The operations of
-    ``ik_branch_angles``; lazily, so a caller may stop at the first branch it likes.
-    """
+
+def _wrist_frame(pos_m: Sequence[float], rot: Sequence[float], k: ArmConstants) -> _Frame:
+    """The wrist centre of one TCP pose relative to axis 1, and the flange rotation."""
     px, py, pz = pos_m
     if k.tool_rot is None:
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
@@ -236,57 +237,94 @@ def _branch_pairs(
         py = py - (r10 * tx + r11 * ty + r12 * tz)
         pz = pz - (r20 * tx + r21 * ty + r22 * tz)
     # Link-6 axes in the base: x6 = z0 (the flange normal) = (r02, r12, r22), y6 = y0 =
-    # (r01, r11, r21), z6 = -x0 = (-r00, -r10, -r20); w = Rz(-q1) applied to them.
-    c1, c2, c3, c4 = k.c1, k.c2, k.c3, k.c4
-    x = px - c4 * r02
-    y = py - c4 * r12
-    z = pz - c4 * r22
+    # (r01, r11, r21), z6 = -x0 = (-r00, -r10, -r20).
+    x = px - k.c4 * r02
+    y = py - k.c4 * r12
     rho = math.hypot(x, y)
     cos1, sin1 = (1.0, 0.0) if rho == 0.0 else (x / rho, y / rho)
-    front = math.atan2(y, x)
-    dz = z - c1
-    sq_sum = c2 * c2 + c3 * c3
-    two_c2_c3 = 2.0 * c2 * c3
+    dz = (pz - k.c4 * r22) - k.c1
+    return (rho, cos1, sin1, math.atan2(y, x), dz, r00, r01, r02, r10, r11, r12, r20, r21, r22)
+
+
+def _shoulder(frame: _Frame, k: ArmConstants, sign: float) -> _Shoulder:
+    """Axes 2-3 data of one shoulder choice: ``sign`` 1.0 in front of axis 1, -1.0 behind."""
+    rho, cos1, sin1, _, dz, r00, r01, r02, r10, r11, r12, r20, r21, r22 = frame
+    c2, c3 = k.c2, k.c3
+    # w = Rz(-q1) applied to the link-6 axes (rows 0 and 1 change sign behind axis 1).
+    w00 = (cos1 * r02 + sin1 * r12) * sign
+    w01 = (cos1 * r01 + sin1 * r11) * sign
+    w02 = (cos1 * -r00 + sin1 * -r10) * sign
+    w10 = (cos1 * r12 - sin1 * r02) * sign
+    w11 = (cos1 * r11 - sin1 * r01) * sign
+    dr = rho * sign - k.a1
+    d2 = dr * dr + dz * dz
+    sin_q3 = (c2 * c2 + c3 * c3 - d2) / (2.0 * c2 * c3)
+    exists = abs(sin_q3) <= 1.0 + 1e-12
+    sin_q3 = -1.0 if sin_q3 < -1.0 else (1.0 if sin_q3 > 1.0 else sin_q3)
+    root = math.sqrt(1.0 - sin_q3 * sin_q3)
+    inv_d2 = 1.0 / (d2 if d2 > 0.0 else 1.0)
+    big_a = c2 - c3 * sin_q3
+    terms = (dr, dz, inv_d2, big_a, w00, w01, w02, w10, w11, r22, r21, -r20)
+    return exists, d2, sin_q3, root, terms
+
+
+def _wrist_pair(
+    q1: float,
+    terms: tuple[float, ...],
+    sin_q3: float,
+    cos_q3: float,
+    q3: float,
+    c3: float,
+    q4_hint_rad: float,
+) -> tuple[Joints, Joints]:
+    """The two wrist choices (axis 5 positive, negative) of one shoulder and elbow choice.
+
+    ``q3 = atan2(sin_q3, cos_q3)``; the caller passes it (it may have needed it already).
+    """
+    dr, dz, inv_d2, big_a, w00, w01, w02, w10, w11, w20, w21, w22 = terms
+    big_b = c3 * cos_q3
+    num_s = big_a * dr - big_b * dz
+    num_c = big_a * dz + big_b * dr
+    q2 = math.atan2(num_s, num_c)
+    sin_q2, cos_q2 = num_s * inv_d2, num_c * inv_d2
+    c23 = cos_q2 * cos_q3 - sin_q2 * sin_q3
+    s23 = sin_q2 * cos_q3 + cos_q2 * sin_q3
+    # m = Ry(-(q2 + q3)) @ w is the wrist rotation Rx(q4) Ry(q5) Rx(q6).
+    m00 = c23 * w00 - s23 * w20
+    m01 = c23 * w01 - s23 * w21
+    m02 = c23 * w02 - s23 * w22
+    m20 = s23 * w00 + c23 * w20
+    sin_q5 = math.hypot(w10, m20)
+    q5 = math.atan2(sin_q5, m00)
+    if sin_q5 < WRIST_SINGULAR_EPS:  # axes 4 and 6 coupled: axis 4 takes the hint
+        m21 = s23 * w01 + c23 * w21
+        q4 = q4n = q4_hint_rad
+        q6 = q6n = (math.atan2(m21, w11) - q4_hint_rad + _PI) % _TWO_PI - _PI
+    else:
+        q4 = math.atan2(w10, -m20)
+        q6 = math.atan2(m01, m02)
+        q4n, q6n = _flip(q4), _flip(q6)
+    return (q1, q2, q3, q4, q5, q6), (q1, q2, q3, q4n, -q5, q6n)
+
+
+def _branch_pairs(
+    pos_m: Sequence[float], rot: Sequence[float], k: ArmConstants, q4_hint_rad: float
+) -> Iterator[tuple[bool, Joints, Joints, float, float]]:
+    """The branches two by two (shoulder, elbow; both wrist choices), in branch order.
+
+    Yields ``(exists, wrist positive, wrist negative, rho [m], d2 [m^2])``: whether the wrist
+    centre is within reach for this shoulder choice, the two joint tuples, the wrist centre's
+    distance from axis 1 and its squared distance from joint 2. The operations of
+    ``ik_branch_angles``; lazily, so a caller may stop at the first branch it likes.
+    """
+    frame = _wrist_frame(pos_m, rot, k)
+    rho, front = frame[0], frame[3]
     for sign, q1 in ((1.0, front), (-1.0, _flip(front))):
-        w00 = (cos1 * r02 + sin1 * r12) * sign
-        w01 = (cos1 * r01 + sin1 * r11) * sign
-        w02 = (cos1 * -r00 + sin1 * -r10) * sign
-        w10 = (cos1 * r12 - sin1 * r02) * sign
-        w11 = (cos1 * r11 - sin1 * r01) * sign
-        w20, w21, w22 = r22, r21, -r20
-        dr = rho * sign - k.a1
-        d2 = dr * dr + dz * dz
-        sin_q3 = (sq_sum - d2) / two_c2_c3
-        exists = abs(sin_q3) <= 1.0 + 1e-12
-        sin_q3 = -1.0 if sin_q3 < -1.0 else (1.0 if sin_q3 > 1.0 else sin_q3)
-        root = math.sqrt(1.0 - sin_q3 * sin_q3)
-        inv_d2 = 1.0 / (d2 if d2 > 0.0 else 1.0)
-        big_a = c2 - c3 * sin_q3
+        exists, d2, sin_q3, root, terms = _shoulder(frame, k, sign)
         for cos_q3 in (root, -root):
-            big_b = c3 * cos_q3
-            num_s = big_a * dr - big_b * dz
-            num_c = big_a * dz + big_b * dr
-            q2 = math.atan2(num_s, num_c)
             q3 = math.atan2(sin_q3, cos_q3)
-            sin_q2, cos_q2 = num_s * inv_d2, num_c * inv_d2
-            c23 = cos_q2 * cos_q3 - sin_q2 * sin_q3
-            s23 = sin_q2 * cos_q3 + cos_q2 * sin_q3
-            # m = Ry(-(q2 + q3)) @ w is the wrist rotation Rx(q4) Ry(q5) Rx(q6).
-            m00 = c23 * w00 - s23 * w20
-            m01 = c23 * w01 - s23 * w21
-            m02 = c23 * w02 - s23 * w22
-            m20 = s23 * w00 + c23 * w20
-            sin_q5 = math.hypot(w10, m20)
-            q5 = math.atan2(sin_q5, m00)
-            if sin_q5 < WRIST_SINGULAR_EPS:  # axes 4 and 6 coupled: axis 4 takes the hint
-                m21 = s23 * w01 + c23 * w21
-                q4 = q4n = q4_hint_rad
-                q6 = q6n = (math.atan2(m21, w11) - q4_hint_rad + _PI) % _TWO_PI - _PI
-            else:
-                q4 = math.atan2(w10, -m20)
-                q6 = math.atan2(m01, m02)
-                q4n, q6n = _flip(q4), _flip(q6)
-            yield exists, (q1, q2, q3, q4, q5, q6), (q1, q2, q3, q4n, -q5, q6n), rho, d2
+            first, second = _wrist_pair(q1, terms, sin_q3, cos_q3, q3, k.c3, q4_hint_rad)
+            yield exists, first, second, rho, d2
 
 
 def branch_angles(
@@ -412,31 +450,109 @@ def nearest_solution(
     return None if best is None else (best, best_branch)
 
 
-def nearest_unwrapped(
-    branches: SingleBranches, seed_q_rad: Sequence[float]
-) -> tuple[Joints, int] | None:
-    """The existing branch nearest ``seed_q_rad`` with every joint on its copy nearest the seed.
+_PAIR_ORDERS = tuple((first, *(p for p in range(4) if p != first)) for first in range(4))
+"""Per first pair, the shoulder/elbow pairs (``branch >> 1``) in the order they are tried."""
 
-    Joint limits are not applied (continuous following; the caller supervises the limits). Ties
-    go to the lower branch. None when no branch exists.
+
+def _nearest_copy(value: float, seed: float) -> float:
+    """``value + 2 pi * round((seed - value) / 2 pi)``: the copy of ``value`` nearest ``seed``.
+
+    ``round`` is not called where it would give 0 (the common case; ``value + 0.0`` as then).
     """
+    turns = (seed - value) / _TWO_PI
+    return value + (0.0 if -0.5 < turns < 0.5 else _TWO_PI * round(turns))
+
+
+def nearest_unwrapped(
+    pos_m: Sequence[float],
+    rot: Sequence[float],
+    k: ArmConstants,
+    seed_q_rad: Sequence[float],
+    first_pair: int = 0,
+) -> tuple[Joints, int] | None:
+    """The branch of one pose nearest ``seed_q_rad``, every joint on its copy nearest the seed.
+
+    The answer of the plain search: over the 8 branches of :func:`branch_angles` (hint
+    ``seed_q_rad[3]``), each existing one with every joint ``q_j`` on its ``2 pi`` copy ``c_j``
+    nearest the seed ``s_j``, the smallest squared distance ``d = ((t1 + t2) + t3) + ... + t6``
+    (float sums of ``t_j = (c_j - s_j) ** 2``), ties to the lower branch; None when no branch
+    exists (or every ``d`` is infinite). Joint limits are not applied (continuous following;
+    the caller supervises them).
+
+    The shoulder/elbow pairs (``branch >> 1``) are tried starting with ``first_pair`` (the pair of
+    the last answer when tracking), and a pair is skipped, before its axes 2, 4-6 are computed,
+    when a lower bound shows that neither of its branches can be the answer. The result is the
+    same for every ``first_pair``, bit for bit:
+
+    - A branch is taken only if ``d < limit``, with ``limit`` the best ``d`` so far when the
+      branch comes after the best so far, else the next float above it (a tie goes to the lower
+      branch). So the answer is the minimum of ``(d, branch)`` whatever the order.
+    - Round-to-nearest is monotone and every ``t_j >= 0``, so ``d >= t1`` and
+      ``d >= fl(t1 + t3)``: the float ``d`` of a branch is at least these two floats, computed
+      here from the branch's own ``q1`` (the shoulder's: the two shoulder choices are pi apart
+      on axis 1) and ``q3 = atan2(sin q3, +-|cos q3|)`` (the elbow's) with the very operations
+      of the full search. A pair whose bound reaches ``limit`` has ``d >= limit`` on both wrist
+      choices and would be rejected anyway.
+
+    When tracking, the first pair wins with ``d`` near 0, while the other shoulder is about pi
+    away on axis 1 and the other elbow ``|pi - 2 q3|`` away on axis 3, so the other three pairs
+    are skipped. Near an elbow singularity (``q3`` near +-pi/2, where the elbows merge), with a
+    seed far from every branch or with a wrong ``first_pair`` the bounds fail and those pairs
+    are computed, up to all four.
+
+    Args:
+        pos_m: TCP position in the base frame [m] (3 finite floats).
+        rot: TCP rotation in the base frame, 9 finite floats row by row.
+        k: constants of the variant and tool (:func:`arm_constants`).
+        seed_q_rad: the current joints [rad], 6 finite floats.
+        first_pair: the shoulder/elbow pair to try first, 0..3 (``branch >> 1``).
+
+    Returns:
+        (joints [rad] unwrapped to the seed, branch ``4 * shoulder + 2 * elbow + wrist``) or None.
+
+    """
+    frame = _wrist_frame(pos_m, rot, k)
+    s1, s2, s3, s4, s5, s6 = seed_q_rad
+    front = frame[3]
+    q1_choices = (front, _flip(front))
+    c1_choices = (_nearest_copy(front, s1), _nearest_copy(q1_choices[1], s1))
+    shoulders: list[_Shoulder | None] = [None, None]
     best: Joints | None = None
-    best_branch = -1
+    best_branch = 8
     best_d = math.inf
-    for index, q in enumerate(branches.q_rad):
-        if not branches.exists[index >> 2]:
+    for pair in _PAIR_ORDERS[first_pair]:
+        branch = 2 * pair
+        limit = best_d if branch > best_branch else math.nextafter(best_d, math.inf)
+        c1 = c1_choices[pair >> 1]
+        t1 = (c1 - s1) * (c1 - s1)
+        if t1 >= limit:
             continue
-        unwrapped = []
-        d = 0.0
-        for v, s in zip(q, seed_q_rad, strict=True):
-            c = v + _TWO_PI * round((s - v) / _TWO_PI)
-            diff = c - s
-            d += diff * diff
-            if d >= best_d:
-                break
-            unwrapped.append(c)
-        else:
-            best, best_branch, best_d = tuple(unwrapped), index, d  # type: ignore[assignment]
+        shoulder = shoulders[pair >> 1]
+        if shoulder is None:
+            shoulder = shoulders[pair >> 1] = _shoulder(frame, k, -1.0 if pair >> 1 else 1.0)
+        exists, _, sin_q3, root, terms = shoulder
+        if not exists:
+            continue
+        cos_q3 = -root if pair & 1 else root
+        q3 = math.atan2(sin_q3, cos_q3)
+        c3 = _nearest_copy(q3, s3)
+        t3 = (c3 - s3) * (c3 - s3)
+        if t1 + t3 >= limit:
+            continue
+        q1 = q1_choices[pair >> 1]
+        for q in _wrist_pair(q1, terms, sin_q3, cos_q3, q3, k.c3, s4):
+            if branch & 1:  # the second wrist choice: the first may have been taken
+                limit = best_d if branch > best_branch else math.nextafter(best_d, math.inf)
+            else:
+                c2 = _nearest_copy(q[1], s2)
+                d3 = t1 + (c2 - s2) * (c2 - s2) + t3  # joints 1-3 are those of both choices
+            c4 = _nearest_copy(q[3], s4)
+            c5 = _nearest_copy(q[4], s5)
+            c6 = _nearest_copy(q[5], s6)
+            d = d3 + (c4 - s4) * (c4 - s4) + (c5 - s5) * (c5 - s5) + (c6 - s6) * (c6 - s6)
+            if d < limit:
+                best, best_branch, best_d = (c1, c2, c3, c4, c5, c6), branch, d
+            branch += 1
     return None if best is None else (best, best_branch)
 
 
