@@ -8,10 +8,12 @@ footprint shape is approximated, by well under 1 %). The nodes left ungrouped (a
 attitude wobbles from sample to sample) are grouped a second time in coarser bins
 (``COARSE_HEIGHT_STEP_MM`` / ``COARSE_ANGLE_STEP_DEG``) with the group's dwell-weighted mean
 pose as the representative, so the shape errors of the members (a fraction of a percent) have
-both signs and average out. For each group with at least ``MIN_GROUP_NODES`` nodes whose
-direct evaluation would cost more than the FFTs, the dwell times are spread bilinearly onto the
-cell grid at the spray-axis hit points and convolved (FFT, no wrap-around) with the
-projection-law kernel evaluated once on cell offsets. Smaller groups and cones that do not
+both signs and average out. A group of at least ``MIN_GROUP_NODES`` nodes is split into
+clusters of hit points whose kernel windows do not overlap (the stroke ends of a raster on
+both sides of a panel are two clusters, not one FFT over the whole panel); for each cluster
+whose direct evaluation would cost more than the FFTs, the dwell times are spread bilinearly
+onto the cell grid at the spray-axis hit points and convolved (FFT, no wrap-around) with the
+group's projection-law kernel, evaluated once on cell offsets. Smaller groups and cones that do not
 close on the plane are returned to the caller for direct evaluation (the exact reference,
 ``DepositionSettings(planar_fast_path=False)``). The patch must not be shadowed by other
 surfaces (convex parts only).
@@ -31,6 +33,7 @@ from twin.units import deg_to_rad
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
 
 HEIGHT_STEP_MM = 0.5
 ANGLE_STEP_DEG = 0.25
@@ -58,6 +61,27 @@ def fast_length(n: int) -> int:
             p35 *= 3
         p5 *= 5
     return best
+
+
+def _split(coord: FloatArray, members: IntArray, gap: float) -> list[IntArray]:
+    """``members`` split where their sorted ``coord`` jumps by more than ``gap`` (index order)."""
+    order = members[np.argsort(coord[members], kind="stable")]
+    cuts = np.flatnonzero(np.diff(coord[order]) > gap) + 1
+    if cuts.size == 0:
+        return [members]
+    return [np.sort(part) for part in np.split(order, cuts)]
+
+
+def hit_clusters(fi: FloatArray, fj: FloatArray, gap_i: float, gap_j: float) -> list[IntArray]:
+    """Clusters of points (continuous cell coords) separated by more than the gaps, per axis.
+
+    The points are split along i, then each part along j; every cluster lists its indices in
+    increasing order, and a single cluster is ``arange(n)``.
+    """
+    clusters = []
+    for part in _split(fi, np.arange(fi.size), gap_i):
+        clusters += _split(fj, part, gap_j)
+    return clusters
 
 
 def _canonical_quat(q: FloatArray) -> FloatArray:
@@ -178,15 +202,51 @@ class PlanarConvolver:
         hit: FloatArray,
         dt: FloatArray,
         grid: FloatArray,
-    ) -> bool:
-        """Deposit one group by convolution; False (nothing done) when direct is cheaper."""
+    ) -> BoolArray:
+        """Deposit one group by convolution, cluster by cluster; which members were done.
+
+        A cluster is left (False) when direct evaluation is cheaper; every member is left when
+        the kernel's cone does not close on the plane.
+        """
         kernel = self._kernel(brush, height, quat)
         if kernel is None:
-            return False
+            return np.zeros(hit.shape[0], dtype=bool)
         k, m1, m2 = kernel
-        n1, n2 = self.shape
         fi = hit[:, 0] / self.d1 - 0.5
         fj = hit[:, 1] / self.d2 - 0.5
+        done = np.zeros(hit.shape[0], dtype=bool)
+        spectra: dict[tuple[int, int], NDArray[np.complex128]] = {}
+        for members in hit_clusters(fi, fj, 2 * m1 + 2, 2 * m2 + 2):
+            done[members] = self._convolve_cluster(
+                (k, m1, m2), spectra, fi[members], fj[members], dt[members], grid
+            )
+        return done
+
+    def _convolve_cluster(
+        self,
+        kernel: tuple[FloatArray, int, int],
+        spectra: dict[tuple[int, int], NDArray[np.complex128]],
+        fi: FloatArray,
+        fj: FloatArray,
+        dt: FloatArray,
+        grid: FloatArray,
+    ) -> bool:
+        """Convolve dwell impulses at cell coords (fi, fj) [s] with the kernel into ``grid``.
+
+        Args:
+            kernel: film rate on cell offsets [mm/s] and its half sizes (m1, m2).
+            spectra: the kernel's spectra by FFT size, shared by the clusters of a group.
+            fi: continuous row coordinates of the hit points.
+            fj: continuous column coordinates of the hit points.
+            dt: dwell of each hit [s].
+            grid: this patch's film thickness [mm], updated in place.
+
+        Returns:
+            False (nothing done) when direct evaluation is cheaper than the FFTs.
+
+        """
+        k, m1, m2 = kernel
+        n1, n2 = self.shape
         i0 = np.floor(fi).astype(np.int64)
         j0 = np.floor(fj).astype(np.int64)
         wi, wj = fi - i0, fj - j0
@@ -198,7 +258,7 @@ class PlanarConvolver:
             return True  # every hit is beyond the kernel's reach of the patch
         rows, cols = b - a + 2 * m1, d - c + 2 * m2
         size = (fast_length(rows), fast_length(cols))
-        if hit.shape[0] * k.size < FFT_CELL_COST * size[0] * size[1]:
+        if fi.shape[0] * k.size < FFT_CELL_COST * size[0] * size[1]:
             return False
         impulses = np.zeros(rows * cols)
         base_i, base_j = i0 - (a - m1), j0 - (c - m2)
@@ -207,7 +267,9 @@ class PlanarConvolver:
                 ii, jj = base_i + di, base_j + dj
                 ok = (ii >= 0) & (ii < rows) & (jj >= 0) & (jj < cols)
                 np.add.at(impulses, ii[ok] * cols + jj[ok], (dt * wdi * wdj)[ok])
-        spectrum = np.fft.rfft2(impulses.reshape(rows, cols), size) * np.fft.rfft2(k, size)
+        if size not in spectra:
+            spectra[size] = np.fft.rfft2(k, size)
+        spectrum = np.fft.rfft2(impulses.reshape(rows, cols), size) * spectra[size]
         film = np.fft.irfft2(spectrum, size)[2 * m1 : rows, 2 * m2 : cols]
         grid[a:b, c:d] += np.maximum(film, 0.0)
         return True
