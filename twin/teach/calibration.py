@@ -13,7 +13,9 @@
 """
 
 import json
+import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -96,14 +98,43 @@ class TakeControl:
 
     def tcp_target(self, device: Pose) -> Pose:
         """The TCP pose the robot should take for the device pose ``device`` (``T_wobj_tip``)."""
-        pos, quat = self.tcp_targets(np.array([device.pos_mm]), np.array([device.quat]))
-        return Pose(tuple(pos[0].tolist()), tuple(quat[0].tolist()))  # type: ignore[arg-type]
+        pos, quat = self.tcp_target_floats(device.pos_mm, device.quat)
+        return Pose(pos, quat)
+
+    def tcp_target_floats(
+        self, device_pos_mm: Sequence[float], device_quat: Sequence[float]
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """:meth:`tcp_target` of a device pose given as floats (the per-tick path, no arrays).
+
+        The arithmetic of :meth:`tcp_targets` in float math (equal within round-off: numpy's
+        matrix product may sum in another order or with fused multiply-adds).
+        """
+        (t0x, t0y, t0z), (d0x, d0y, d0z) = self.tcp0.pos_mm, self.device0.pos_mm
+        px, py, pz = device_pos_mm
+        pos = (t0x + (px - d0x), t0y + (py - d0y), t0z + (pz - d0z))
+        (m00, m01, m02, m03), (m10, m11, m12, m13), (m20, m21, m22, m23), (m30, m31, m32, m33) = (
+            self._relative_rows
+        )
+        w, x, y, z = device_quat
+        qw = m00 * w + m01 * x + m02 * y + m03 * z
+        qx = m10 * w + m11 * x + m12 * y + m13 * z
+        qy = m20 * w + m21 * x + m22 * y + m23 * z
+        qz = m30 * w + m31 * x + m32 * y + m33 * z
+        norm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        if qw < 0:
+            norm = -norm
+        return pos, (qw / norm, qx / norm, qy / norm, qz / norm)
 
     @cached_property
     def _relative_product(self) -> NDArray[np.float64]:
         """Matrix of ``q -> q_tcp0 * conj(q_dev0) * q`` (the product is linear in ``q``)."""
         left = quat_multiply(self.tcp0.q, quat_conjugate(self.device0.q))
         return quat_multiply(left, np.eye(4)).T
+
+    @cached_property
+    def _relative_rows(self) -> tuple[tuple[float, ...], ...]:
+        """:attr:`_relative_product` as float rows for :meth:`tcp_target_floats`."""
+        return tuple(tuple(row) for row in self._relative_product.tolist())
 
     def tcp_targets(
         self, device_pos_mm: ArrayLike, device_quat: ArrayLike
@@ -150,6 +181,12 @@ class Calibration:
     def wobj_tip(self, tracker_device: Pose) -> Pose:
         """``T_wobj_tip`` of one device pose ``T_tracker_device``."""
         return self._tip_map.apply(tracker_device)
+
+    def wobj_tip_floats(
+        self, device_pos_mm: Sequence[float], device_quat: Sequence[float]
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """:meth:`wobj_tip` of a device pose given as floats: (position [mm], quaternion)."""
+        return self._tip_map.apply_floats(device_pos_mm, device_quat)
 
     def to_json(self) -> str:
         """The calibration file's text."""

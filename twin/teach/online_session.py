@@ -20,7 +20,9 @@ the cycle's feedback, if any, with a pose reference.
   DpadButton: the program stops EGM and moves there with MoveL; grip takes control again),
   menu closes.
 - **guard** (what the thesis lacked): every reference is predicted with a reachability checker
-  (the kinematic one: joint limits, singularity margins) before it is sent; a reference that is
+  before it is sent; the kinematic one judges the configuration the controller will take (the
+  IK branch nearest its planned joints, as EGM pose mode solves it: joint limits, singularity
+  margins), not merely whether some branch reaches the pose. A reference that is
   not plainly OK (near a singularity, near a joint limit, out of reach) holds the last safe one,
   pulses the device and logs why; the hold lasts until the device comes back near the held
   reference or control is retaken. The margin matters: the controller lags and overshoots a
@@ -36,6 +38,7 @@ EGM poses are in the frame and for the tool the robot program's ``EGMActPose`` n
 """
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -46,15 +49,16 @@ from twin.exceptions import InvalidInputError
 from twin.pose import Pose
 from twin.robot import DEFAULT_GUN, TOOL0, Tool, confdata
 from twin.robot.assessment import ReachState
-from twin.robot.reach import Kinematic, ReachabilityCheck
+from twin.robot.reach import ReachabilityCheck
 from twin.rotations import quat_angle_rad
 from twin.teach.calibration import Calibration, TakeControl
+from twin.teach.checkers import ReferenceGuard
 from twin.teach.offline_recorder import RecorderEvent, continuous_quaternion_signs
 from twin.teach.pose_map import PoseMap
 from twin.teach.program_link import ProgramLink, robtarget_literal
 from twin.teach.recording import Recording, RecordingMeta
 from twin.teach.tracker import NO_BUTTONS, Buttons, Tracker
-from twin.units import deg_to_rad
+from twin.units import deg_to_rad, deg_to_rad_floats
 
 ONLINE_CONTINUOUS = "online_continuous"
 ONLINE_POINT_TO_POINT = "online_point_to_point"
@@ -176,6 +180,9 @@ class OnlineSession:
         self.meta = replace(meta, mode=self.config.mode, tool_name=tool.name, tool=tool.tframe)
         self.calibration = calibration or Calibration()
         self.checker = checker
+        self._guard = (
+            None if checker is None else ReferenceGuard(checker, frames.frame, frames.tool)
+        )
         self.program = program
         # T_wobj_tcp = A * T_egm_pose * B and back: pose = inv(A) * T_wobj_tcp * inv(B).
         a = meta.wobj.inverse().compose(frames.frame)
@@ -190,7 +197,9 @@ class OnlineSession:
         self._take: TakeControl | None = None
         self._want_control = False
         self._reference: Pose | None = None  # T_wobj_tcp last sent
+        self._command: SensorCommand | None = None  # the command of the reference (None: not yet)
         self._last_feedback_t_s: float | None = None
+        self._planned_deg: tuple[float, ...] = ()  # planned joints of the newest feedback
         self._t_s = 0.0
         self._started = False
         self._recording = self.config.mode == ONLINE_POINT_TO_POINT
@@ -205,11 +214,18 @@ class OnlineSession:
     # -- frames -------------------------------------------------------------------------------
 
     def _wobj_tcp(self, pose: CartesianPose) -> Pose:
-        return self._to_wobj.apply(Pose(pose.pos_mm, pose.quat))
+        pos, quat = self._to_wobj.apply_floats(pose.pos_mm, pose.quat)
+        return Pose(pos, quat)
 
-    def _egm_pose(self, T_wobj_tcp: Pose) -> CartesianPose:
-        egm = self._to_egm.apply(T_wobj_tcp)
-        return CartesianPose.from_quat(egm.pos_mm, egm.quat)
+    def _egm_pose(self, pos_mm: Sequence[float], quat: Sequence[float]) -> CartesianPose:
+        """The EGM pose of ``T_wobj_tcp`` given as floats."""
+        pos, q = self._to_egm.apply_floats(pos_mm, quat)
+        return CartesianPose(pos, q)
+
+    def _set_reference(self, reference: Pose, egm: CartesianPose | None = None) -> None:
+        """Send ``reference`` (``T_wobj_tcp``) from now on; ``egm``: its EGM pose if known."""
+        self._reference = reference
+        self._command = None if egm is None else SensorCommand.for_pose(egm)
 
     # -- events -------------------------------------------------------------------------------
 
@@ -246,37 +262,44 @@ class OnlineSession:
         robot = self._take_feedback(feedback)
         state = self.tracker.read(t_s)
         buttons = state.buttons if state is not None else self._previous
-        pressed = (
-            _NONE_PRESSED if buttons == self._previous else buttons.pressed_since(self._previous)
-        )
-        if self.program is not None and buttons.trigger != self._previous.trigger:
-            self.program.set_button("TriggerButton", buttons.trigger)
+        previous = self._previous
+        if buttons is previous or buttons == previous:
+            pressed = _NONE_PRESSED
+        else:
+            pressed = buttons.pressed_since(previous)
+            if self.program is not None and buttons.trigger != previous.trigger:
+                self.program.set_button("TriggerButton", buttons.trigger)
         self._previous = buttons
         tip = None
         if state is not None and state.tracking_ok:
-            tip = self.calibration.wobj_tip(state.T_world_device)
+            device = state.T_world_device
+            tip = self.calibration.wobj_tip_floats(device.pos_mm, device.quat)
         if not self.finished:
             self._supervise(feedback)
         if not self.finished:
             self._buttons(pressed, buttons.trigger, robot, feedback)
         if self._want_control and self._take is None and robot is not None and tip is not None:
-            self._take = TakeControl(tip, robot)
-            self._reference = robot
+            self._take = TakeControl(Pose(*tip), robot)
+            self._set_reference(robot)
             self._guard_holding = False
             self._event("control", "control taken")
         if self._take is not None and tip is not None:
-            self._steer(tip)
-        if feedback is None or self._reference is None:
+            self._steer(*tip)
+        reference = self._reference
+        if feedback is None or reference is None:
             return None
-        return SensorCommand.for_pose(self._egm_pose(self._reference))
+        if self._command is None:
+            self._command = SensorCommand.for_pose(self._egm_pose(reference.pos_mm, reference.quat))
+        return self._command
 
     def _take_feedback(self, feedback: RobotFeedback | None) -> Pose | None:
         """Account for one feedback message; the robot's TCP in the work object, or None."""
         if feedback is None:
             return None
         self._last_feedback_t_s = self._t_s
+        self._planned_deg = feedback.planned_joints_deg
         if self._reference is None or self._take is None:
-            self._reference = self._wobj_tcp(feedback.planned_pose)
+            self._set_reference(self._wobj_tcp(feedback.planned_pose))
         return self._wobj_tcp(feedback.pose)
 
     def _supervise(self, feedback: RobotFeedback | None) -> None:
@@ -361,33 +384,41 @@ class OnlineSession:
             self._press("DpadButton")
             self._event("goto_point", f"moving to point {self._point_cursor}")
 
-    def _steer(self, tip: Pose) -> None:
-        assert self._take is not None
-        target = self._take.tcp_target(tip)
-        tcp0 = self._take.tcp0
-        if self.config.lock_orientation:
-            target = Pose(target.pos_mm, tcp0.quat)
-        if self.config.lock_plane_distance:
-            target = Pose((target.pos_mm[0], target.pos_mm[1], tcp0.pos_mm[2]), target.quat)
-        if self.checker is not None and not self._guard_allows(target):
+    def _steer(self, tip_pos_mm: Sequence[float], tip_quat: Sequence[float]) -> None:
+        """Steer the reference to where the device tip (``T_wobj_tip``) asks for the TCP."""
+        take = self._take
+        assert take is not None
+        pos, quat = take.tcp_target_floats(tip_pos_mm, tip_quat)
+        config = self.config
+        if config.lock_orientation:
+            quat = take.tcp0.quat
+        if config.lock_plane_distance:
+            pos = (pos[0], pos[1], take.tcp0.pos_mm[2])
+        target = Pose(pos, quat)
+        egm = self._egm_pose(pos, quat)
+        if self._guard is not None and not self._guard_allows(target, egm):
             self.guard_holds += 1
-            if self._t_s - self._last_guard_pulse_s >= self.config.guard_pulse_period_s:
+            if self._t_s - self._last_guard_pulse_s >= config.guard_pulse_period_s:
                 self._last_guard_pulse_s = self._t_s
-                self.tracker.pulse(self.config.pulse_guard_s)
+                self.tracker.pulse(config.pulse_guard_s)
             return
-        self._reference = target
+        self._set_reference(target, egm)
 
-    def _guard_allows(self, target: Pose) -> bool:
-        """Whether ``target`` may be sent; latches a hold at the first refused reference.
+    def _guard_allows(self, target: Pose, egm: CartesianPose) -> bool:
+        """Whether ``target`` (EGM pose ``egm``) may be sent; latches a hold at the first refusal.
 
-        A held guard lets references through again only when they have been OK and back near the
-        held reference for ``guard_resume_s`` (no flapping at the threshold): a target beyond the
-        refused zone (e.g. the other side of a wrist singularity) is OK for the best IK branch,
-        but the controller, moving continuously, would cross the singularity to get there.
+        The guard predicts the configuration the controller takes for the reference: the IK
+        branch nearest the planned joints of the newest feedback (EGM pose mode), judged for
+        joint limits and singularity margins (:class:`~twin.teach.checkers.ReferenceGuard`).
+        A held guard lets references through again only when they have been OK and back near
+        the held reference for ``guard_resume_s`` (no flapping at the threshold): a target
+        beyond the refused zone (e.g. the other side of a wrist singularity) may be OK for a
+        branch the controller, moving continuously, could only reach by crossing it.
         Releasing and retaking control also clears the hold.
         """
-        assert self.checker is not None and self._reference is not None
-        ok = self._guard_code(target) == ReachState.OK.code
+        assert self._guard is not None and self._reference is not None
+        seed = deg_to_rad_floats(self._planned_deg)
+        ok = self._guard.state_code(target, egm.pos_mm, egm.quat, seed) == ReachState.OK.code
         if self._guard_holding:
             held = self._reference
             near = np.linalg.norm(np.subtract(target.pos_mm, held.pos_mm)) <= (
@@ -404,19 +435,11 @@ class OnlineSession:
                 self._event("guard_resume", "references follow the device again")
             return not self._guard_holding
         if not ok:
-            reach = self.checker.check(target)
+            reach = self._guard.check(target, egm.pos_mm, egm.quat, seed)
             self._guard_holding = True
             self._resume_since_s = None
             self._event("guard_hold", f"reference held: {reach.state}: {reach.reason}")
         return ok
-
-    def _guard_code(self, target: Pose) -> int:
-        """The checker's state code of ``target`` (the kinematic one without arrays)."""
-        assert self.checker is not None
-        if isinstance(self.checker, Kinematic):
-            return self.checker.state_code(target.pos_mm, target.quat)
-        batch = self.checker.check_many(np.array([target.pos_mm]), np.array([target.quat]))
-        return int(batch.state_code[0])
 
     def run(self, sensor: SensorEndpoint, max_s: float) -> OnlineResult:
         """Serve the controller in real time until the session ends or ``max_s`` [s] passed.

@@ -7,6 +7,7 @@ once with numpy (:meth:`PoseMap.apply_many`), one per tick in plain float math
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -56,21 +57,28 @@ class PoseMap:
 
     def apply(self, pose: Pose) -> Pose:
         """Map one pose (the arithmetic of :meth:`apply_many`, in float math)."""
+        pos, quat = self.apply_floats(pose.pos_mm, pose.quat)
+        return Pose(pos, quat)
+
+    def apply_floats(
+        self, pos_mm: Sequence[float], quat: Sequence[float]
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """:meth:`apply` of a position [mm] and a quaternion given as floats (no Pose built)."""
         product, a, t, r = self._float_constants
         p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, p30, p31, p32, p33 = product
-        w, x, y, z = pose.quat
+        w, x, y, z = quat
         qw = p00 * w + p01 * x + p02 * y + p03 * z
         qx = p10 * w + p11 * x + p12 * y + p13 * z
         qy = p20 * w + p21 * x + p22 * y + p23 * z
         qz = p30 * w + p31 * x + p32 * y + p33 * z
         norm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-        quat = (qw / norm, qx / norm, qy / norm, qz / norm)
-        m = quat_rows(quat)
-        px, py, pz = pose.pos_mm
+        quat_out = (qw / norm, qx / norm, qy / norm, qz / norm)
+        m = quat_rows(quat_out)
+        px, py, pz = pos_mm
         rx, ry, rz = r
         pos = (
             t[0] + (px * a[0] + py * a[1] + pz * a[2]) + (m[0] * rx + m[1] * ry + m[2] * rz),
             t[1] + (px * a[3] + py * a[4] + pz * a[5]) + (m[3] * rx + m[4] * ry + m[5] * rz),
             t[2] + (px * a[6] + py * a[7] + pz * a[8]) + (m[6] * rx + m[7] * ry + m[8] * rz),
         )
-        return Pose(pos, quat)
+        return pos, quat_out

@@ -5,7 +5,9 @@ tracker (which reads a trace file) are :class:`SampledTracker` s: a lookup of th
 or before the requested time (a real tracker also hands out its newest pose).
 """
 
+import bisect
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -73,21 +75,50 @@ class TrackerSamples:
 
     def index_at(self, t_s: float) -> int:
         """Index of the newest sample at or before ``t_s`` [s]; -1 before the first sample."""
-        return int(np.searchsorted(self.t_s, t_s + TIME_MATCH_TOLERANCE_S, side="right")) - 1
+        return bisect.bisect_right(self._plain.t_s, t_s + TIME_MATCH_TOLERANCE_S) - 1
 
     def state(self, index: int) -> TrackerState:
         """The sample ``index`` as a :class:`TrackerState`."""
-        digital = self.buttons[index]
-        trigger_value = float(self.trigger_value[index])
-        buttons = Buttons(
-            trigger_value >= TRIGGER_PRESS_THRESHOLD,
-            *(bool(b) for b in digital),
+        plain = self._plain
+        trigger_value = plain.trigger_value[index]
+        return TrackerState(
+            Pose(plain.pos_mm[index], plain.quat[index]),
+            plain.buttons[index],
+            trigger_value,
+            plain.tracking_ok[index],
         )
-        pose = Pose(
-            tuple(self.pos_mm[index].tolist()),  # type: ignore[arg-type]
-            tuple(self.quat[index].tolist()),  # type: ignore[arg-type]
+
+    @cached_property
+    def _plain(self) -> "_PlainSamples":
+        """The samples as Python values, built once: a read per tick then needs no numpy."""
+        shared: dict[tuple[bool, ...], Buttons] = {}
+        buttons = []
+        pressed = (self.trigger_value >= TRIGGER_PRESS_THRESHOLD).tolist()
+        for trigger, digital in zip(pressed, self.buttons.tolist(), strict=True):
+            key = (trigger, *digital)
+            if key not in shared:
+                shared[key] = Buttons(*key)
+            buttons.append(shared[key])
+        return _PlainSamples(
+            t_s=self.t_s.tolist(),
+            pos_mm=[tuple(p) for p in self.pos_mm.tolist()],
+            quat=[tuple(q) for q in self.quat.tolist()],
+            trigger_value=self.trigger_value.tolist(),
+            buttons=buttons,
+            tracking_ok=self.tracking_ok.tolist(),
         )
-        return TrackerState(pose, buttons, trigger_value, bool(self.tracking_ok[index]))
+
+
+@dataclass(frozen=True, eq=False)
+class _PlainSamples:
+    """:class:`TrackerSamples` as lists of Python values (equal buttons share one object)."""
+
+    t_s: list[float]
+    pos_mm: list[tuple[float, float, float]]
+    quat: list[tuple[float, float, float, float]]
+    trigger_value: list[float]
+    buttons: list[Buttons]
+    tracking_ok: list[bool]
 
 
 class SampledTracker:
@@ -104,6 +135,7 @@ class SampledTracker:
         self.rate_hz = float(rate_hz)
         self.pulses: list[tuple[float, float]] = []
         self._last_t_s = 0.0
+        self._end_s = samples.duration_s + 1.0 / self.rate_hz
 
     @property
     def duration_s(self) -> float:
@@ -114,7 +146,7 @@ class SampledTracker:
         """Return the sample at ``t_s`` [s] (zero-order hold), or None outside the samples."""
         self._last_t_s = t_s
         index = self.samples.index_at(t_s)
-        if index < 0 or t_s > self.samples.duration_s + 1.0 / self.rate_hz:
+        if index < 0 or t_s > self._end_s:
             return None
         return self.samples.state(index)
 
