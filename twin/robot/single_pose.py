@@ -513,23 +513,24 @@ def nearest_unwrapped(
     """
     frame = _wrist_frame(pos_m, rot, k)
     s1, s2, s3, s4, s5, s6 = seed_q_rad
-    front = frame[3]
-    q1_choices = (front, _flip(front))
-    c1_choices = (_nearest_copy(front, s1), _nearest_copy(q1_choices[1], s1))
+    q1_choices = (frame[3], _flip(frame[3]))
+    c1_choices = (_nearest_copy(q1_choices[0], s1), _nearest_copy(q1_choices[1], s1))
+    diff_front, diff_rear = c1_choices[0] - s1, c1_choices[1] - s1
+    t1_choices = (diff_front * diff_front, diff_rear * diff_rear)
     shoulders: list[_Shoulder | None] = [None, None]
     best: Joints | None = None
     best_branch = 8
-    best_d = math.inf
+    best_d = limit = math.inf
     for pair in _PAIR_ORDERS[first_pair]:
-        branch = 2 * pair
-        limit = best_d if branch > best_branch else math.nextafter(best_d, math.inf)
-        c1 = c1_choices[pair >> 1]
-        t1 = (c1 - s1) * (c1 - s1)
+        if best is not None:
+            limit = best_d if pair > best_branch >> 1 else math.nextafter(best_d, math.inf)
+        side = pair >> 1
+        t1 = t1_choices[side]
         if t1 >= limit:
             continue
-        shoulder = shoulders[pair >> 1]
+        shoulder = shoulders[side]
         if shoulder is None:
-            shoulder = shoulders[pair >> 1] = _shoulder(frame, k, -1.0 if pair >> 1 else 1.0)
+            shoulder = shoulders[side] = _shoulder(frame, k, -1.0 if side else 1.0)
         exists, _, sin_q3, root, terms = shoulder
         if not exists:
             continue
@@ -539,20 +540,21 @@ def nearest_unwrapped(
         t3 = (c3 - s3) * (c3 - s3)
         if t1 + t3 >= limit:
             continue
-        q1 = q1_choices[pair >> 1]
-        for q in _wrist_pair(q1, terms, sin_q3, cos_q3, q3, k.c3, s4):
-            if branch & 1:  # the second wrist choice: the first may have been taken
-                limit = best_d if branch > best_branch else math.nextafter(best_d, math.inf)
-            else:
-                c2 = _nearest_copy(q[1], s2)
-                d3 = t1 + (c2 - s2) * (c2 - s2) + t3  # joints 1-3 are those of both choices
+        first, second = _wrist_pair(q1_choices[side], terms, sin_q3, cos_q3, q3, k.c3, s4)
+        c2 = _nearest_copy(first[1], s2)
+        d3 = t1 + (c2 - s2) * (c2 - s2) + t3  # joints 1-3 are those of both wrist choices
+        for branch, q in ((2 * pair, first), (2 * pair + 1, second)):
+            if branch == 2 * pair + 1 and best_branch == 2 * pair:
+                limit = best_d  # the first wrist choice was taken
             c4 = _nearest_copy(q[3], s4)
+            d = d3 + (c4 - s4) * (c4 - s4)
+            if d >= limit:  # usually so for the wrist choice not taken (pi away on axis 4)
+                continue
             c5 = _nearest_copy(q[4], s5)
             c6 = _nearest_copy(q[5], s6)
-            d = d3 + (c4 - s4) * (c4 - s4) + (c5 - s5) * (c5 - s5) + (c6 - s6) * (c6 - s6)
+            d = d + (c5 - s5) * (c5 - s5) + (c6 - s6) * (c6 - s6)
             if d < limit:
-                best, best_branch, best_d = (c1, c2, c3, c4, c5, c6), branch, d
-            branch += 1
+                best, best_branch, best_d = (c1_choices[side], c2, c3, c4, c5, c6), branch, d
     return None if best is None else (best, best_branch)
 
 
