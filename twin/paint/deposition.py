@@ -104,7 +104,9 @@ class Deposition:
             for k, p in enumerate(workpiece.patches)
             if fast and isinstance(p, PlanarPatch)
         }
-        self._deferred: dict[tuple[int, int], list[tuple[FloatArray, FloatArray, FloatArray]]] = {}
+        self._deferred: dict[
+            tuple[int, Brush], list[tuple[FloatArray, FloatArray, FloatArray]]
+        ] = {}
         self._deferred_count = 0
         self._pending: list[tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64]]] = []
         self._pending_count = 0
@@ -295,7 +297,7 @@ class Deposition:
         dirs = None
         for k in range(len(self.workpiece.patches)):
             if k in self._convolvers:
-                self._deferred.setdefault((k, brush.number), []).append((pos, rot, dt))
+                self._deferred.setdefault((k, brush), []).append((pos, rot, dt))
                 self._deferred_count += pos.shape[0]
                 continue
             if dirs is None:
@@ -305,8 +307,7 @@ class Deposition:
     def _deposit_deferred(self) -> None:
         """Deposit the flat-patch nodes kept so far: convolution, direct for the rest."""
         offsets = self.workpiece.patch_offsets
-        for (k, number), parts in self._deferred.items():
-            brush = self.brushes.get(number)
+        for (k, brush), parts in self._deferred.items():
             pos, rot, dt = (np.concatenate(c) for c in zip(*parts, strict=True))
             dirs = outline_directions(brush, rot)
             grid = self._dft_mm[offsets[k] : offsets[k + 1]].reshape(
