@@ -135,19 +135,55 @@ class Token(NamedTuple):
     text: str
 
 
-_TOKEN_RE = re.compile(
-    r"""
-    (?P<ws>[ \t\r\f]+)
-    |(?P<nl>\n)
-    |(?P<comment>![^\n]*)
-    |(?P<num>(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)
-    |(?P<ident>[A-Za-z][A-Za-z0-9_]*)
-    |(?P<string>"(?:[^"\n]|"")*")
-    |(?P<op>:=|<>|<=|>=|[<>=+\-*/()\[\]{},;\\.|?%:])
-    |(?P<bad>.)
-    """,
+NUM_AGGREGATE = "num_aggregate"
+
+# The spelling of a number (RAPID num literal): 12, 1.5, .5, 1., 9E9, 9E+09.
+NUMBER_PATTERN = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+# The same spelling with possessive quantifiers (the same strings; no backtracking, for speed).
+_NUMBER_POSSESSIVE = r"(?>\d++(?:\.\d*+)?+|\.\d++)(?:[eE][+-]?\d++)?+"
+_SIGNED_NUM = rf"(?:-[ ]*+)?+{_NUMBER_POSSESSIVE}"
+_FLAT_NUM_AGGREGATE = rf"\[[ ]*+(?:{_SIGNED_NUM}[ ]*+(?:,[ ]*+{_SIGNED_NUM}[ ]*+)*+)?+\]"
+_ITEM = rf"(?:{_FLAT_NUM_AGGREGATE}|{_SIGNED_NUM})"
+# An aggregate of numbers (optionally signed) and flat number aggregates on one line, spaces
+# only: the literal of a robtarget, jointtarget, speeddata, pose... (``[[1,2,3],[1,0,0,0]]``).
+NUM_AGGREGATE_PATTERN = rf"\[[ ]*+(?:{_ITEM}[ ]*+(?:,[ ]*+{_ITEM}[ ]*+)*+)?+\]"
+
+# Blanks, then one token of one line (tokens never span lines); findall gives (blanks, token)
+# pairs. The most frequent kinds come first; where two alternatives can start alike the longer
+# comes first (":=" before ":", a number before ".", an aggregate before "[").
+_LINE_TOKEN_TEMPLATE = r"""([ \t\r\f]*+)(
+    [A-Za-z][A-Za-z0-9_]*+
+    |:=|<>|<=|>=|[<>=+\-*/(){{}},;\\|?%:\]]
+    {aggregate}
+    |{num}
+    |[.\[]
+    |"(?:[^"\n]|"")*"
+    |![^\n]*+
+    |[^ \t\r\f])"""
+_LINE_TOKEN_RE = re.compile(
+    _LINE_TOKEN_TEMPLATE.format(aggregate="", num=NUMBER_PATTERN), re.VERBOSE
+)
+_LINE_TOKEN_AGGREGATE_RE = re.compile(
+    _LINE_TOKEN_TEMPLATE.format(aggregate="|" + NUM_AGGREGATE_PATTERN, num=NUMBER_PATTERN),
     re.VERBOSE,
 )
+
+# What the first character of a token says about its kind ("." and "[" also need the length,
+# '"' alone is an unterminated string; any other character is an error).
+_WORD, _NUMBER, _OPERATOR, _STRING, _COMMENT, _DOT, _BRACKET = range(7)
+_KIND_OF_FIRST_CHAR: dict[str, int] = {
+    **dict.fromkeys("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz", _WORD),
+    **dict.fromkeys("0123456789", _NUMBER),
+    **dict.fromkeys("<>=+-*/(){},;\\|?%:]", _OPERATOR),
+    '"': _STRING,
+    "!": _COMMENT,
+    ".": _DOT,
+    "[": _BRACKET,
+}
+# Reserved words as usually spelled (upper, lower, title case) -> the word; others via upper().
+_RESERVED_SPELLINGS: dict[str, str] = {
+    spelling: word for word in RESERVED_WORDS for spelling in (word, word.lower(), word.title())
+}
 
 _ESCAPE_RE = re.compile(r'""|\\\\|\\([0-9A-Fa-f]{2})')
 
@@ -173,45 +209,77 @@ def tokenize(text: str, path: str = "<rapid>", keep_comments: bool = True) -> li
         RapidSyntaxError: an unexpected character or an unterminated string (file:line:col).
 
     """
+    return _scan(text, path, keep_comments, _LINE_TOKEN_RE)
+
+
+def tokenize_for_parser(text: str, path: str = "<rapid>") -> list[Token]:
+    """Tokens as :func:`tokenize` without comments, but each number aggregate is one token.
+
+    A ``num_aggregate`` token (``value`` and ``text`` the aggregate's source, e.g.
+    ``[[1,2,3],[1,0,0,0]]``; see ``NUM_AGGREGATE_PATTERN``) stands for the tokens it spans; the
+    parser builds its nodes directly (speed: robtarget literals are most of a paint program).
+
+    Raises:
+        RapidSyntaxError: as :func:`tokenize`, for the same text at the same place.
+
+    """
+    return _scan(text, path, False, _LINE_TOKEN_AGGREGATE_RE)
+
+
+def _scan(text: str, path: str, keep_comments: bool, line_token_re: re.Pattern[str]) -> list[Token]:
     tokens: list[Token] = []
     append = tokens.append
     new = tuple.__new__  # Token(...) without the Python-level __new__ of NamedTuple (speed)
-    line = 1
-    line_start = 0
-    for match in _TOKEN_RE.finditer(text):
-        kind = match.lastgroup
-        start = match.start()
-        if kind == "ws":
-            continue
-        if kind == "nl":
-            line += 1
-            line_start = start + 1
-            continue
-        token_text = match.group(0)
-        col = start - line_start + 1
-        if kind == "ident":
-            upper = token_text.upper()
-            if upper in RESERVED_WORDS:
-                append(new(Token, (KEYWORD, upper, line, col, token_text)))
+    kind_of = _KIND_OF_FIRST_CHAR.get
+    reserved_spelling = _RESERVED_SPELLINGS.get
+    reserved = RESERVED_WORDS
+    findall = line_token_re.findall
+    lines = text.split("\n")
+    for line, line_text in enumerate(lines, 1):
+        col = 1
+        for blanks, token_text in findall(line_text):
+            if blanks:
+                col += len(blanks)
+            kind = kind_of(token_text[0])
+            if kind == _WORD:
+                word = reserved_spelling(token_text)
+                if word is None:
+                    upper = token_text.upper()
+                    word = upper if upper in reserved else None
+                if word is None:
+                    append(new(Token, (IDENT, token_text, line, col, token_text)))
+                else:
+                    append(new(Token, (KEYWORD, word, line, col, token_text)))
+            elif kind == _OPERATOR:
+                append(new(Token, (OP, token_text, line, col, token_text)))
+            elif kind == _NUMBER or (kind == _DOT and len(token_text) > 1):
+                append(new(Token, (NUM, token_text, line, col, token_text)))
+            elif kind == _BRACKET and len(token_text) > 1:
+                append(new(Token, (NUM_AGGREGATE, token_text, line, col, token_text)))
+            elif kind in (_DOT, _BRACKET):
+                append(new(Token, (OP, token_text, line, col, token_text)))
+            elif kind == _STRING and len(token_text) > 1:
+                value = unescape_string(token_text[1:-1])
+                append(new(Token, (STRING, value, line, col, token_text)))
+            elif kind == _COMMENT:
+                if keep_comments:
+                    append(new(Token, (COMMENT, token_text[1:], line, col, token_text)))
             else:
-                append(new(Token, (IDENT, token_text, line, col, token_text)))
-        elif kind == "op" or kind == "num":
-            append(new(Token, (kind, token_text, line, col, token_text)))
-        elif kind == "string":
-            append(new(Token, (STRING, unescape_string(token_text[1:-1]), line, col, token_text)))
-        elif kind == "comment":
-            if keep_comments:
-                append(new(Token, (COMMENT, token_text[1:], line, col, token_text)))
-        elif token_text == '"':
-            raise RapidSyntaxError(path, line, col, "unterminated string (missing closing '\"')")
-        elif token_text == "_" or token_text.isalnum():
-            raise RapidSyntaxError(
-                path, line, col, f"{IDENTIFIER_CHARSET_ERROR}: {token_text!r} is not allowed here"
-            )
-        else:
-            raise RapidSyntaxError(path, line, col, f"unexpected character {token_text!r}")
-    append(Token(EOF, "", line, len(text) - line_start + 1, ""))
+                raise _bad_character(path, line, col, token_text)
+            col += len(token_text)
+    append(Token(EOF, "", len(lines), len(lines[-1]) + 1, ""))
     return tokens
+
+
+def _bad_character(path: str, line: int, col: int, char: str) -> RapidSyntaxError:
+    """The error for a character that starts no token (``"`` alone: an unterminated string)."""
+    if char == '"':
+        return RapidSyntaxError(path, line, col, "unterminated string (missing closing '\"')")
+    if char == "_" or char.isalnum():
+        return RapidSyntaxError(
+            path, line, col, f"{IDENTIFIER_CHARSET_ERROR}: {char!r} is not allowed here"
+        )
+    return RapidSyntaxError(path, line, col, f"unexpected character {char!r}")
 
 
 _IDENTIFIER_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")

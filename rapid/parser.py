@@ -25,11 +25,81 @@ Grammar (upper case = reserved word; ``[]`` optional, ``{}`` repeated)::
 ``NOT`` binds tighter than ``AND`` here (so ``a AND NOT b`` parses), a documented choice.
 """
 
+import dataclasses
+import re
+from collections.abc import Callable
+from itertools import accumulate
+from typing import Any
+
 from rapid import ast
 from rapid.exceptions import RapidSyntaxError
-from rapid.lexer import COMMENT, EOF, IDENT, KEYWORD, NUM, OP, STRING, Token, tokenize
+from rapid.lexer import (
+    COMMENT,
+    EOF,
+    IDENT,
+    KEYWORD,
+    NUM,
+    NUM_AGGREGATE,
+    NUMBER_PATTERN,
+    OP,
+    STRING,
+    Token,
+    tokenize_for_parser,
+)
 
 _RELATIONAL = frozenset(["=", "<>", "<", ">", "<=", ">="])
+# Values of the tokens that continue an expression after a literal (binary operators), and
+# after a name (also a call's "(", an index "{" or a component "."). A string token with such a
+# value does not (its kind is checked); no other token kind can have one of these values.
+_CONTINUES_AFTER_LITERAL = frozenset(
+    ["OR", "XOR", "AND", *_RELATIONAL, "+", "-", "*", "/", "DIV", "MOD"]
+)
+_CONTINUES_AFTER_NAME = _CONTINUES_AFTER_LITERAL | {"(", "{", "."}
+# The pieces of a num_aggregate token: a bracket, a minus sign or a number, each with the blanks
+# and commas after it (the token's spelling is checked by the lexer).
+_AGGREGATE_PIECE_RE = re.compile(rf"(?:[\[\]-]|{NUMBER_PATTERN})[ ,]*")
+
+
+def _node_builder(cls: type) -> Callable[..., Any]:
+    """``build(*values)`` making a ``cls`` node without the dataclass ``__init__`` (speed).
+
+    ``cls`` is a frozen, slotted dataclass of ``rapid.ast`` with two or three fields and no
+    ``__post_init__``; ``build`` sets its slots in field order, so the node equals
+    ``cls(*values)`` (about half the time of the generated ``__init__``).
+    """
+    names = tuple(f.name for f in dataclasses.fields(cls))
+    if names != cls.__slots__ or hasattr(cls, "__post_init__") or len(names) not in (2, 3):
+        raise TypeError(f"{cls.__name__} is not a simple slotted node")
+    setters = [getattr(cls, name).__set__ for name in names]
+    new = object.__new__
+    if len(names) == 2:
+        set_a, set_b = setters
+
+        def build2(a: object, b: object) -> Any:
+            node = new(cls)
+            set_a(node, a)
+            set_b(node, b)
+            return node
+
+        return build2
+    set_a, set_b, set_c = setters
+
+    def build3(a: object, b: object, c: object) -> Any:
+        node = new(cls)
+        set_a(node, a)
+        set_b(node, b)
+        set_c(node, c)
+        return node
+
+    return build3
+
+
+# The nodes made most often (a paint program is mostly literals, names and arguments).
+_new_num_lit = _node_builder(ast.NumLit)
+_new_name = _node_builder(ast.Name)
+_new_unary = _node_builder(ast.Unary)
+_new_aggregate = _node_builder(ast.Aggregate)
+_new_arg = _node_builder(ast.Arg)
 _END_OF_ROUTINE = {"PROC": "ENDPROC", "FUNC": "ENDFUNC", "TRAP": "ENDTRAP"}
 _STORAGE = frozenset(["CONST", "PERS", "VAR"])
 _STATEMENT_ENDERS = frozenset(
@@ -60,15 +130,17 @@ def describe(token: Token) -> str:
     """Human description of a token for error messages (``identifier 'foo'``)."""
     if token.kind == EOF:
         return "end of file"
+    if token.kind == NUM_AGGREGATE:
+        return "symbol '['"
     names = {IDENT: "identifier", KEYWORD: "reserved word", NUM: "number", STRING: "string"}
     return f"{names.get(token.kind, 'symbol')} {token.text!r}"
 
 
 class Parser:
-    """Parser over a token list (comments removed). Use :func:`parse_module` normally."""
+    """Parser over a token list without comments. Use :func:`parse_module` normally."""
 
     def __init__(self, tokens: list[Token], path: str) -> None:
-        self.tokens = [t for t in tokens if t.kind != COMMENT]
+        self.tokens = tokens
         self.path = path
         self.i = 0
 
@@ -314,15 +386,18 @@ class Parser:
     def statements(self) -> tuple[ast.Stmt, ...]:
         """Parse statements until a block-ending reserved word."""
         out: list[ast.Stmt] = []
+        tokens = self.tokens
+        statement = self.statement
         while True:
-            tok = self.peek()
+            tok = tokens[self.i]
             if tok.kind == EOF or (tok.kind == KEYWORD and tok.value in _STATEMENT_ENDERS):
                 return tuple(out)
-            out.append(self.statement())
+            out.append(statement())
 
     def statement(self) -> ast.Stmt:
         """Parse one statement."""
-        tok = self.peek()
+        tokens = self.tokens
+        tok = tokens[self.i]
         if tok.kind == KEYWORD:
             handler = _KEYWORD_STATEMENTS.get(tok.value)
             if handler is None:
@@ -330,7 +405,7 @@ class Parser:
             return handler(self)
         if tok.kind != IDENT:
             raise self.error(tok, "a statement (assignment, procedure call, IF, WHILE, ...)")
-        nxt = self.peek(1)
+        nxt = tokens[self.i + 1]
         if nxt.kind == OP and nxt.value in ("{", ".", ":="):
             target = self.target()
             self.expect_op(":=", " in the assignment")
@@ -339,9 +414,13 @@ class Parser:
             return ast.Assign(target, value, self.pos(tok))
         self.i += 1
         args: tuple[ast.Arg, ...] = ()
-        if not self.at_op(";"):
+        if not (nxt.kind == OP and nxt.value == ";"):
             args = self.call_args(";")
-        self.expect_op(";", f" after the arguments of {tok.value}")
+        # call_args stops only at ";" (the message is built only for an error: speed)
+        end = tokens[self.i]
+        if end.kind != OP or end.value != ";":
+            raise self.error(end, f"';' after the arguments of {tok.value}")
+        self.i += 1
         return ast.ProcCall(tok.value, args, self.pos(tok))
 
     def target(self) -> ast.Expr:
@@ -371,26 +450,34 @@ class Parser:
     def call_args(self, closer: str) -> tuple[ast.Arg, ...]:
         """Parse call arguments up to (not including) ``closer`` (``;`` or ``)``)."""
         args: list[ast.Arg] = []
+        tokens = self.tokens
+        path = self.path
+        new = tuple.__new__
         while True:
-            tok = self.peek()
-            if self.at_op("\\"):
+            tok = tokens[self.i]
+            if tok.kind == OP and tok.value == "\\":
                 self.i += 1
                 name = self.expect_ident("an optional argument name after '\\'")
                 value = None
                 if self.at_op(":="):
                     self.i += 1
                     value = self.expr()
-                args.append(ast.Arg(name.value, value, self.pos(tok)))
+                args.append(
+                    _new_arg(name.value, value, new(ast.Position, (path, tok.line, tok.col)))
+                )
             else:
-                args.append(ast.Arg(None, self.expr(), self.pos(tok)))
-            if self.at_op(","):
-                self.i += 1
-                continue
-            if self.at_op("\\"):
-                continue
-            if self.at_op(closer):
-                return tuple(args)
-            raise self.error(self.peek(), f"',' or '{closer}' after an argument")
+                value = self.expr()
+                args.append(_new_arg(None, value, new(ast.Position, (path, tok.line, tok.col))))
+            tok = tokens[self.i]
+            if tok.kind == OP:
+                if tok.value == ",":
+                    self.i += 1
+                    continue
+                if tok.value == "\\":
+                    continue
+                if tok.value == closer:
+                    return tuple(args)
+            raise self.error(tok, f"',' or '{closer}' after an argument")
 
     def block_until(self, *enders: str) -> tuple[ast.Stmt, ...]:
         """Parse statements and check that the block ends with one of ``enders``."""
@@ -524,37 +611,61 @@ class Parser:
         """Comma-separated expressions up to ``closer`` (possibly none)."""
         if self.at_op(closer):
             return ()
-        items = [self.item(closer)]
+        items = [self.expr()]
         while self.at_op(","):
             self.i += 1
-            items.append(self.item(closer))
+            items.append(self.expr())
         return tuple(items)
 
-    def item(self, closer: str) -> ast.Expr:
-        """One list element.
+    def expr(self) -> ast.Expr:
+        """Parse an expression.
 
-        A lone number (``1.5`` or ``-2`` before ``,`` or the closer), the common case in
-        aggregates of robtargets, is parsed directly without the precedence chain (speed).
+        An expression that is one literal or name (with an optional sign before a number), the
+        usual argument and list element, is built here directly when the next token cannot
+        continue it (``,`` ``;`` ``)`` ...); the precedence chain (:meth:`or_expr`) would give
+        the same node through seven calls (speed).
         """
         tokens = self.tokens
         i = self.i
         tok = tokens[i]
-        sign = None
-        if tok.kind == OP and tok.value == "-" and tokens[i + 1].kind == NUM:
-            sign, tok = tok, tokens[i + 1]
-            i += 1
-        if tok.kind == NUM:
+        kind = tok.kind
+        if kind == IDENT:
             nxt = tokens[i + 1]
-            if nxt.kind == OP and (nxt.value == "," or nxt.value == closer):
+            if nxt.value not in _CONTINUES_AFTER_NAME or nxt.kind == STRING:
                 self.i = i + 1
-                num = ast.NumLit(float(tok.value), tok.value, _position(self.path, tok))
-                if sign is None:
-                    return num
-                return ast.Unary("-", num, _position(self.path, sign))
-        return self.expr()
+                return _new_name(
+                    tok.value, tuple.__new__(ast.Position, (self.path, tok.line, tok.col))
+                )
+        elif kind in (NUM, NUM_AGGREGATE):
+            nxt = tokens[i + 1]
+            if nxt.value not in _CONTINUES_AFTER_LITERAL or nxt.kind == STRING:
+                self.i = i + 1
+                if kind == NUM_AGGREGATE:
+                    return self.num_aggregate(tok)
+                return _new_num_lit(
+                    float(tok.value),
+                    tok.value,
+                    tuple.__new__(ast.Position, (self.path, tok.line, tok.col)),
+                )
+        elif kind == OP and (tok.value == "-" or tok.value == "+"):
+            num = tokens[i + 1]
+            if num.kind == NUM:
+                nxt = tokens[i + 2]
+                if nxt.value not in _CONTINUES_AFTER_LITERAL or nxt.kind == STRING:
+                    self.i = i + 2
+                    path = self.path
+                    literal = _new_num_lit(
+                        float(num.value),
+                        num.value,
+                        tuple.__new__(ast.Position, (path, num.line, num.col)),
+                    )
+                    return _new_unary(
+                        tok.value, literal, tuple.__new__(ast.Position, (path, tok.line, tok.col))
+                    )
+        return self.or_expr()
 
-    def expr(self) -> ast.Expr:
-        """Parse an expression (lowest precedence: OR, XOR)."""
+    def or_expr(self) -> ast.Expr:
+        """OR / XOR chain (lowest precedence)."""
         left = self.and_expr()
         while True:
             tok = self.tokens[self.i]
@@ -625,15 +736,16 @@ class Parser:
         kind = tok.kind
         if kind == NUM:
             self.i += 1
-            return ast.NumLit(
-                float(tok.value), tok.value, ast.Position(self.path, tok.line, tok.col)
-            )
+            return _new_num_lit(float(tok.value), tok.value, self.pos(tok))
+        if kind == NUM_AGGREGATE:
+            self.i += 1
+            return self.num_aggregate(tok)
         if kind == OP:
             if tok.value == "[":
                 self.i += 1
                 items = self.expr_list("]")
                 self.expect_op("]", " to close the aggregate")
-                return ast.Aggregate(items, self.pos(tok))
+                return _new_aggregate(items, self.pos(tok))
             if tok.value == "(":
                 self.i += 1
                 inner = self.expr()
@@ -642,7 +754,7 @@ class Parser:
             if tok.value == "-" or tok.value == "+":
                 # A sign inside a term, e.g. "2 * -1".
                 self.i += 1
-                return ast.Unary(tok.value, self.primary(), self.pos(tok))
+                return _new_unary(tok.value, self.primary(), self.pos(tok))
         elif kind == STRING:
             self.i += 1
             return ast.StringLit(tok.value, self.pos(tok))
@@ -656,10 +768,44 @@ class Parser:
                 args: tuple[ast.Arg, ...] = ()
                 if not self.at_op(")"):
                     args = self.call_args(")")
-                self.expect_op(")", f" to close the call of {tok.value}")
+                end = self.tokens[self.i]
+                if end.kind != OP or end.value != ")":
+                    raise self.error(end, f"')' to close the call of {tok.value}")
+                self.i += 1
                 return ast.Call(tok.value, args, self.pos(tok))
-            return self.postfix(ast.Name(tok.value, self.pos(tok)))
+            return self.postfix(_new_name(tok.value, self.pos(tok)))
         raise self.error(tok, "an expression (number, string, name, '(' or '[')")
+
+    def num_aggregate(self, tok: Token) -> ast.Aggregate:
+        """The nodes of a ``num_aggregate`` token, as the tokens it spans would parse."""
+        path = self.path
+        line = tok.line
+        new = tuple.__new__
+        position = ast.Position
+        pieces = _AGGREGATE_PIECE_RE.findall(tok.value)
+        open_lists: list[tuple[list[ast.Expr], int]] = []
+        items: list[ast.Expr] = []
+        sign_col = 0
+        # The column of each piece: the token's column plus the lengths of the pieces before it.
+        for piece, col in zip(pieces, accumulate(map(len, pieces), initial=tok.col), strict=False):
+            first = piece[0]
+            if first == "[":
+                open_lists.append((items, col))
+                items = []
+            elif first == "]":
+                outer, open_col = open_lists.pop()
+                outer.append(_new_aggregate(tuple(items), new(position, (path, line, open_col))))
+                items = outer
+            elif first == "-":
+                sign_col = col
+            else:
+                text = piece.rstrip(" ,")
+                node = _new_num_lit(float(text), text, new(position, (path, line, col)))
+                if sign_col:
+                    node = _new_unary("-", node, new(position, (path, line, sign_col)))
+                    sign_col = 0
+                items.append(node)
+        return items[0]
 
 
 _KEYWORD_STATEMENTS = {
@@ -683,12 +829,12 @@ def parse_module(text: str, path: str = "<rapid>") -> ast.Module:
         RapidSyntaxError: with file:line:col and what was expected.
 
     """
-    return Parser(tokenize(text, path, keep_comments=False), path).module()
+    return Parser(tokenize_for_parser(text, path), path).module()
 
 
 def parse_tokens(tokens: list[Token], path: str) -> ast.Module:
     """Parse a module from tokens made by :func:`rapid.lexer.tokenize` (comments allowed)."""
-    return Parser(tokens, path).module()
+    return Parser([t for t in tokens if t.kind != COMMENT], path).module()
 
 
 def parse_expression(text: str, path: str = "<expression>") -> ast.Expr:
@@ -698,7 +844,7 @@ def parse_expression(text: str, path: str = "<expression>") -> ast.Expr:
         RapidSyntaxError: with file:line:col and what was expected.
 
     """
-    parser = Parser(tokenize(text, path, keep_comments=False), path)
+    parser = Parser(tokenize_for_parser(text, path), path)
     node = parser.expr()
     tail = parser.peek()
     if tail.kind != EOF:
@@ -713,7 +859,7 @@ def parse_statements(text: str, path: str = "<statements>") -> tuple[ast.Stmt, .
         RapidSyntaxError: with file:line:col and what was expected.
 
     """
-    parser = Parser(tokenize(text, path, keep_comments=False), path)
+    parser = Parser(tokenize_for_parser(text, path), path)
     body = parser.statements()
     tail = parser.peek()
     if tail.kind != EOF:
