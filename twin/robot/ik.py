@@ -405,9 +405,10 @@ def nearest_branch(
 
     ``branch_hint`` only makes the call cheaper: with the branch of the previous tick's answer,
     that branch's shoulder/elbow pair is computed first and the other pairs are skipped when a
-    lower bound on their distance proves they cannot be nearer (about a third of the work of
-    the full search; see :func:`twin.robot.single_pose.nearest_unwrapped` for the proof). The
-    answer is exactly the same for every hint, right or wrong, and without one.
+    lower bound on their distance proves they cannot be nearer (see
+    :func:`twin.robot.single_pose.nearest_unwrapped` for the proof; less than half the CPU time
+    of the search over all 8 branches). The answer is exactly the same, bit for bit, for every
+    hint, right or wrong, and without one.
 
     Args:
         pos_mm: TCP position in the base frame [mm], 3 values.

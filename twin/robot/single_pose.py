@@ -473,32 +473,38 @@ def nearest_unwrapped(
     """The branch of one pose nearest ``seed_q_rad``, every joint on its copy nearest the seed.
 
     The answer of the plain search: over the 8 branches of :func:`branch_angles` (hint
-    ``seed_q_rad[3]``), each existing one with every joint ``q_j`` on its ``2 pi`` copy ``c_j``
-    nearest the seed ``s_j``, the smallest squared distance ``d = ((t1 + t2) + t3) + ... + t6``
-    (float sums of ``t_j = (c_j - s_j) ** 2``), ties to the lower branch; None when no branch
-    exists (or every ``d`` is infinite). Joint limits are not applied (continuous following;
-    the caller supervises them).
+    ``seed_q_rad[3]``) in branch order, each existing one with every joint ``q_j`` on its
+    ``2 pi`` copy ``c_j`` nearest the seed ``s_j``, the smallest squared distance
+    ``d = ((((t1 + t2) + t3) + t4) + t5) + t6`` (float sums of ``t_j = (c_j - s_j) ** 2``),
+    ties to the lower branch; None when no branch exists (or every ``d`` is infinite). Joint
+    limits are not applied (continuous following; the caller supervises them).
 
     The shoulder/elbow pairs (``branch >> 1``) are tried starting with ``first_pair`` (the pair of
     the last answer when tracking), and a pair is skipped, before its axes 2, 4-6 are computed,
     when a lower bound shows that neither of its branches can be the answer. The result is the
-    same for every ``first_pair``, bit for bit:
+    same for every ``first_pair``, bit for bit (the joints are the same floats, computed by the
+    same operations as in :func:`branch_angles`), because:
 
-    - A branch is taken only if ``d < limit``, with ``limit`` the best ``d`` so far when the
-      branch comes after the best so far, else the next float above it (a tie goes to the lower
-      branch). So the answer is the minimum of ``(d, branch)`` whatever the order.
-    - Round-to-nearest is monotone and every ``t_j >= 0``, so ``d >= t1`` and
-      ``d >= fl(t1 + t3)``: the float ``d`` of a branch is at least these two floats, computed
-      here from the branch's own ``q1`` (the shoulder's: the two shoulder choices are pi apart
-      on axis 1) and ``q3 = atan2(sin q3, +-|cos q3|)`` (the elbow's) with the very operations
-      of the full search. A pair whose bound reaches ``limit`` has ``d >= limit`` on both wrist
-      choices and would be rejected anyway.
+    1. A branch is taken only if ``d < limit``, where ``limit`` is the best ``d`` so far if the
+       branch comes after the best one so far, else the next float above it (``inf`` before
+       any is taken). That keeps the minimum of ``(d, branch)`` over the branches with a finite
+       ``d``, which does not depend on the order they are tried in: the plain search's answer.
+    2. Round-to-nearest is monotone and every ``t_j >= 0``, so adding a term never lowers the
+       float sum: ``fl(t1 + t2) >= t1`` gives ``fl(fl(t1 + t2) + t3) >= fl(t1 + t3)``, and the
+       later terms only add. So ``d >= t1`` and ``d >= fl(t1 + t3)``, and ``d >= fl(d3 + t4)``
+       with ``d3`` the sum of the first three terms.
+    3. ``t1`` and ``t3`` of a pair are computed before its wrist, from its own ``q1`` (the
+       front or the rear one: the two shoulder choices are pi apart on axis 1) and
+       ``q3 = atan2(sin q3, +-|cos q3|)``, with the very operations of the full search. A pair
+       with ``t1 >= limit`` or ``fl(t1 + t3) >= limit`` has ``d >= limit`` on both wrist
+       choices, so by 1 it cannot be taken; likewise a wrist choice with
+       ``fl(d3 + t4) >= limit`` is dropped without its axes 5 and 6.
 
     When tracking, the first pair wins with ``d`` near 0, while the other shoulder is about pi
     away on axis 1 and the other elbow ``|pi - 2 q3|`` away on axis 3, so the other three pairs
-    are skipped. Near an elbow singularity (``q3`` near +-pi/2, where the elbows merge), with a
-    seed far from every branch or with a wrong ``first_pair`` the bounds fail and those pairs
-    are computed, up to all four.
+    are skipped (and the other wrist choice, pi away on axis 4, stops there). Near an elbow
+    singularity (``q3`` near +-pi/2, where the elbows merge), with a seed far from every branch,
+    or with a wrong ``first_pair`` the bounds fail and those pairs are computed, up to all four.
 
     Args:
         pos_m: TCP position in the base frame [m] (3 finite floats).
