@@ -40,6 +40,8 @@ from twin.robot.single_pose import compose
 CHECKER_NAMES = ("kinematic", "box", "ellipsoid", "all")
 _OK = ReachState.OK.code
 _OUT_OF_REACH = ReachState.OUT_OF_REACH.code
+_CLEAR_SLACK_RAD = 1e-9
+"""Slack [rad] that keeps the radian pre-test of the joint-limit margin on the safe side."""
 
 
 def make_checker(
@@ -105,7 +107,11 @@ class ControllerBranch:
         return thresholds(self.config)
 
     def solve(
-        self, pos_mm: Sequence[float], quat: Sequence[float], seed_q_rad: Sequence[float]
+        self,
+        pos_mm: Sequence[float],
+        quat: Sequence[float],
+        seed_q_rad: Sequence[float],
+        branch_hint: int | None = None,
     ) -> IkSolution | None:
         """The controller's configuration for the EGM pose ``pos_mm`` [mm], ``quat``.
 
@@ -113,6 +119,7 @@ class ControllerBranch:
             pos_mm: position in :attr:`frame` [mm], 3 floats.
             quat: orientation (w, x, y, z), unit.
             seed_q_rad: the controller's current planned joints [rad], 6 floats.
+            branch_hint: the branch of the previous answer, if any (only makes it cheaper).
 
         Returns:
             The solution (unwrapped to the seed), or None when the wrist centre is out of reach.
@@ -123,25 +130,41 @@ class ControllerBranch:
         """
         frame = self.frame
         base_pos, base_quat = compose(frame.pos_mm, frame.quat, pos_mm, quat)
-        return nearest_branch(base_pos, base_quat, seed_q_rad, self.variant, self.tool)
+        return nearest_branch(base_pos, base_quat, seed_q_rad, self.variant, self.tool, branch_hint)
 
     def state_code(
         self, pos_mm: Sequence[float], quat: Sequence[float], seed_q_rad: Sequence[float]
     ) -> int:
-        """The state code (:attr:`ReachState.code`) of :meth:`solve`'s configuration.
+        """The state code (:attr:`ReachState.code`) of :meth:`solve`'s configuration."""
+        return self.solution_code(self.solve(pos_mm, quat, seed_q_rad))
+
+    def solution_code(self, solution: IkSolution | None) -> int:
+        """The state code of a configuration :meth:`solve` gave (None: OUT_OF_REACH).
 
         Float math, the classification of :func:`~twin.robot.assessment.assess_joints`.
         """
-        solution = self.solve(pos_mm, quat, seed_q_rad)
         if solution is None:
             return _OUT_OF_REACH
         q = solution.q_rad
         variant = self.variant
-        worst = math.inf
-        for value, lower, upper in zip(q, variant.lower_deg, variant.upper_deg, strict=True):
-            value_deg = math.degrees(value)
-            worst = min(worst, value_deg - lower, upper - value_deg)
+        worst = math.inf  # the joint-limit margin only matters below the warn margin
+        for value, (low, high) in zip(q, self._clear_range_rad, strict=True):
+            if not low < value < high:
+                worst = min(
+                    min(math.degrees(v) - lo, hi - math.degrees(v))
+                    for v, lo, hi in zip(q, variant.lower_deg, variant.upper_deg, strict=True)
+                )
+                break
         return self._thresholds.classify(*configuration_factors(q, variant), worst)
+
+    @cached_property
+    def _clear_range_rad(self) -> tuple[tuple[float, float], ...]:
+        """Per joint, the values [rad] surely more than the warn margin inside the limits."""
+        warn = self.config.joint_limit_warn_deg
+        return tuple(
+            (math.radians(lo + warn) + _CLEAR_SLACK_RAD, math.radians(hi - warn) - _CLEAR_SLACK_RAD)
+            for lo, hi in zip(self.variant.lower_deg, self.variant.upper_deg, strict=True)
+        )
 
     def check(
         self, pos_mm: Sequence[float], quat: Sequence[float], seed_q_rad: Sequence[float]
@@ -197,6 +220,7 @@ class ReferenceGuard:
             ControllerBranch(frame, tool, k.variant, k.config) for k in kinematic
         )
         self._others = tuple(others)
+        self._hints: list[int | None] = [None] * len(kinematic)  # the branches of last time
 
     def state_code(
         self,
@@ -215,8 +239,12 @@ class ReferenceGuard:
 
         """
         code = _OK
-        for branch in self._branches:
-            code = max(code, branch.state_code(egm_pos_mm, egm_quat, seed_q_rad))
+        hints = self._hints
+        for index, branch in enumerate(self._branches):
+            solution = branch.solve(egm_pos_mm, egm_quat, seed_q_rad, hints[index])
+            if solution is not None:
+                hints[index] = solution.branch
+            code = max(code, branch.solution_code(solution))
         for other in self._others:
             batch = other.check_many(np.array([T_wobj_tcp.pos_mm]), np.array([T_wobj_tcp.quat]))
             code = max(code, int(batch.state_code[0]))

@@ -65,6 +65,7 @@ ONLINE_POINT_TO_POINT = "online_point_to_point"
 ONLINE_MODES = (ONLINE_CONTINUOUS, ONLINE_POINT_TO_POINT)
 POLL_S = 0.004
 _NONE_PRESSED: frozenset[str] = frozenset()
+_OK_CODE = ReachState.OK.code
 
 
 @dataclass(frozen=True)
@@ -190,7 +191,9 @@ class OnlineSession:
         self._to_wobj = PoseMap(a, b)
         self._to_egm = PoseMap(a.inverse(), b.inverse())
         self._events: list[RecorderEvent] = []
-        self._rows: list[tuple[float, Pose, tuple[float, ...], int]] = []
+        # Recorded rows: t_s, the feedback's TCP in the EGM frame (mapped to the work object
+        # when the recording is built), joints [deg], brush.
+        self._rows: list[tuple[float, CartesianPose, tuple[float, ...], int]] = []
         self._point_rows: list[int] = []
         self._point_cursor: int | None = None
         self._previous: Buttons = NO_BUTTONS
@@ -259,7 +262,7 @@ class OnlineSession:
                 mode = "1" if self.config.mode == ONLINE_CONTINUOUS else "2"
                 self.program.set_variable("nTeachBrush", str(self.config.brush))
                 self.program.set_variable("nTeachMode", mode)
-        robot = self._take_feedback(feedback)
+        self._take_feedback(feedback)
         state = self.tracker.read(t_s)
         buttons = state.buttons if state is not None else self._previous
         previous = self._previous
@@ -277,8 +280,9 @@ class OnlineSession:
         if not self.finished:
             self._supervise(feedback)
         if not self.finished:
-            self._buttons(pressed, buttons.trigger, robot, feedback)
-        if self._want_control and self._take is None and robot is not None and tip is not None:
+            self._buttons(pressed, buttons.trigger, feedback)
+        if self._want_control and self._take is None and feedback is not None and tip is not None:
+            robot = self._wobj_tcp(feedback.pose)
             self._take = TakeControl(Pose(*tip), robot)
             self._set_reference(robot)
             self._guard_holding = False
@@ -292,15 +296,14 @@ class OnlineSession:
             self._command = SensorCommand.for_pose(self._egm_pose(reference.pos_mm, reference.quat))
         return self._command
 
-    def _take_feedback(self, feedback: RobotFeedback | None) -> Pose | None:
-        """Account for one feedback message; the robot's TCP in the work object, or None."""
+    def _take_feedback(self, feedback: RobotFeedback | None) -> None:
+        """Account for one feedback message (None: none came)."""
         if feedback is None:
-            return None
+            return
         self._last_feedback_t_s = self._t_s
         self._planned_deg = feedback.planned_joints_deg
         if self._reference is None or self._take is None:
             self._set_reference(self._wobj_tcp(feedback.planned_pose))
-        return self._wobj_tcp(feedback.pose)
 
     def _supervise(self, feedback: RobotFeedback | None) -> None:
         """End the session when the controller stops guidance or falls silent in control."""
@@ -324,7 +327,6 @@ class OnlineSession:
         self,
         pressed: frozenset[str],
         trigger: bool,
-        robot: Pose | None,
         feedback: RobotFeedback | None,
     ) -> None:
         brush = self.config.brush if trigger else 0
@@ -345,24 +347,23 @@ class OnlineSession:
             self.tracker.pulse(self.config.pulse_control_s)
             self._event("start", "recording started")
         if self.config.mode == ONLINE_POINT_TO_POINT:
-            self._point_buttons(pressed, brush, robot, feedback)
-        elif self._recording and feedback is not None and robot is not None:
-            self._rows.append((self._t_s, robot, feedback.joints_deg, brush))
+            self._point_buttons(pressed, brush, feedback)
+        elif self._recording and feedback is not None:
+            self._rows.append((self._t_s, feedback.pose, feedback.joints_deg, brush))
 
     def _point_buttons(
         self,
         pressed: frozenset[str],
         brush: int,
-        robot: Pose | None,
         feedback: RobotFeedback | None,
     ) -> None:
         if "dpad_up" in pressed:
-            if feedback is None or robot is None:
+            if feedback is None:
                 self.tracker.pulse(self.config.pulse_guard_s)
                 self._event("point_refused", "no robot feedback: take control first")
             else:
                 self._point_rows.append(len(self._rows))
-                self._rows.append((self._t_s, robot, feedback.joints_deg, brush))
+                self._rows.append((self._t_s, feedback.pose, feedback.joints_deg, brush))
                 self.tracker.pulse(self.config.pulse_point_s)
                 index = len(self._rows) - 1
                 self._event("point", f"point {len(self._point_rows) - 1} added", index)
@@ -376,7 +377,8 @@ class OnlineSession:
             last = len(self._point_rows) - 1
             cursor = last if self._point_cursor is None else self._point_cursor + step
             self._point_cursor = min(max(cursor, 0), last)
-            _, pose, joints, _ = self._rows[self._point_rows[self._point_cursor]]
+            _, egm, joints, _ = self._rows[self._point_rows[self._point_cursor]]
+            pose = self._wobj_tcp(egm)
             conf = confdata(deg_to_rad(joints))
             self.program.set_variable("P2Ppos", robtarget_literal(pose.pos_mm, pose.quat, conf))
             self._want_control = False
@@ -418,7 +420,7 @@ class OnlineSession:
         """
         assert self._guard is not None and self._reference is not None
         seed = deg_to_rad_floats(self._planned_deg)
-        ok = self._guard.state_code(target, egm.pos_mm, egm.quat, seed) == ReachState.OK.code
+        ok = self._guard.state_code(target, egm.pos_mm, egm.quat, seed) == _OK_CODE
         if self._guard_holding:
             held = self._reference
             near = np.linalg.norm(np.subtract(target.pos_mm, held.pos_mm)) <= (
@@ -478,11 +480,13 @@ class OnlineSession:
     def _recording_value(self) -> Recording | None:
         if not self._rows:
             return None
+        # the TCP in the work object, one pose at a time as the session maps every pose
+        poses = [self._to_wobj.apply_floats(r[1].pos_mm, r[1].quat) for r in self._rows]
         return Recording(
             meta=self.meta,
             t_s=np.array([r[0] for r in self._rows]),
-            pos_mm=np.array([r[1].pos_mm for r in self._rows]),
-            quat=continuous_quaternion_signs(np.array([r[1].quat for r in self._rows])),
+            pos_mm=np.array([pose[0] for pose in poses]),
+            quat=continuous_quaternion_signs(np.array([pose[1] for pose in poses])),
             brush=np.array([r[3] for r in self._rows], dtype=np.int64),
             joints_deg=np.array([r[2] for r in self._rows]),
         )

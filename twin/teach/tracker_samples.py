@@ -75,47 +75,80 @@ class TrackerSamples:
 
     def index_at(self, t_s: float) -> int:
         """Index of the newest sample at or before ``t_s`` [s]; -1 before the first sample."""
-        return bisect.bisect_right(self._plain.t_s, t_s + TIME_MATCH_TOLERANCE_S) - 1
+        return bisect.bisect_right(self._times, t_s + TIME_MATCH_TOLERANCE_S) - 1
 
     def state(self, index: int) -> TrackerState:
-        """The sample ``index`` as a :class:`TrackerState`."""
-        plain = self._plain
-        trigger_value = plain.trigger_value[index]
+        """The sample ``index`` as a :class:`TrackerState`.
+
+        Raises:
+            IndexError: no such sample.
+
+        """
+        count = len(self._times)
+        if index < 0:
+            index += count
+        if not 0 <= index < count:
+            raise IndexError(f"tracker sample {index}: there are {count}")
+        block = self._blocks.get(index >> _BLOCK_BITS) or self._block(index >> _BLOCK_BITS)
+        i = index & _BLOCK_MASK
         return TrackerState(
-            Pose(plain.pos_mm[index], plain.quat[index]),
-            plain.buttons[index],
-            trigger_value,
-            plain.tracking_ok[index],
+            Pose(tuple(block.pos_mm[i]), tuple(block.quat[i])),  # type: ignore[arg-type]
+            block.buttons[i],
+            block.trigger_value[i],
+            block.tracking_ok[i],
         )
 
     @cached_property
-    def _plain(self) -> "_PlainSamples":
-        """The samples as Python values, built once: a read per tick then needs no numpy."""
-        shared: dict[tuple[bool, ...], Buttons] = {}
-        buttons = []
-        pressed = (self.trigger_value >= TRIGGER_PRESS_THRESHOLD).tolist()
-        for trigger, digital in zip(pressed, self.buttons.tolist(), strict=True):
-            key = (trigger, *digital)
-            if key not in shared:
-                shared[key] = Buttons(*key)
-            buttons.append(shared[key])
-        return _PlainSamples(
-            t_s=self.t_s.tolist(),
-            pos_mm=[tuple(p) for p in self.pos_mm.tolist()],
-            quat=[tuple(q) for q in self.quat.tolist()],
-            trigger_value=self.trigger_value.tolist(),
-            buttons=buttons,
-            tracking_ok=self.tracking_ok.tolist(),
+    def _times(self) -> list[float]:
+        """:attr:`t_s` as floats, for the per-tick lookup."""
+        return self.t_s.tolist()
+
+    @cached_property
+    def _blocks(self) -> dict[int, "_PlainBlock"]:
+        """The blocks of samples converted to Python values so far, by block number."""
+        return {}
+
+    @cached_property
+    def _buttons_by_code(self) -> dict[int, Buttons]:
+        """The button states met so far, by their bit code (one shared object per state)."""
+        return {}
+
+    def _block(self, number: int) -> "_PlainBlock":
+        """Convert block ``number`` (:data:`_BLOCK_BITS`) to Python values, once.
+
+        A read per tick then needs no numpy, and a session converts only the samples it reads.
+        """
+        part = slice(number << _BLOCK_BITS, (number + 1) << _BLOCK_BITS)
+        pressed = np.column_stack(
+            (self.trigger_value[part] >= TRIGGER_PRESS_THRESHOLD, self.buttons[part])
         )
+        codes = (pressed.astype(np.int64) @ (1 << np.arange(pressed.shape[1]))).tolist()
+        shared = self._buttons_by_code
+        for code, row in zip(codes, pressed.tolist(), strict=True):
+            if code not in shared:
+                shared[code] = Buttons(*row)
+        block = _PlainBlock(
+            pos_mm=self.pos_mm[part].tolist(),
+            quat=self.quat[part].tolist(),
+            trigger_value=self.trigger_value[part].tolist(),
+            buttons=[shared[code] for code in codes],
+            tracking_ok=self.tracking_ok[part].tolist(),
+        )
+        self._blocks[number] = block
+        return block
+
+
+_BLOCK_BITS = 9
+"""Samples are converted to Python values in blocks of ``2 ** _BLOCK_BITS``."""
+_BLOCK_MASK = (1 << _BLOCK_BITS) - 1
 
 
 @dataclass(frozen=True, eq=False)
-class _PlainSamples:
-    """:class:`TrackerSamples` as lists of Python values (equal buttons share one object)."""
+class _PlainBlock:
+    """A block of :class:`TrackerSamples` as lists of Python values."""
 
-    t_s: list[float]
-    pos_mm: list[tuple[float, float, float]]
-    quat: list[tuple[float, float, float, float]]
+    pos_mm: list[list[float]]
+    quat: list[list[float]]
     trigger_value: list[float]
     buttons: list[Buttons]
     tracking_ok: list[bool]
