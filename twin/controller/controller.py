@@ -64,7 +64,7 @@ HOME_DEG = (0.0, 0.0, 0.0, 0.0, 30.0, 0.0)
 # that only listens), and after one silent tick while it only streams.
 _SILENT_TICKS_BEFORE_NO_WAIT = 25
 # Paint is deposited from the measured joints in batches of this many ticks (vectorised FK).
-_PAINT_BATCH_TICKS = 250
+_PAINT_BATCH_TICKS = 1000
 _SWITCH_INTERVAL_S = 0.0005
 # Longest batch of programmed motion run without the per-tick machinery (lockstep).
 _BATCH_TICKS = 250

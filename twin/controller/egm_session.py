@@ -198,7 +198,7 @@ class EgmSession:
                 f"{self.run_config.max_pos_deviation_mm:g} mm (MaxPosDeviation)",
             )
         solution = nearest_branch(
-            target_pos, target_quat, q_planned_rad, DEFAULT_VARIANT, ident.tool
+            target_pos, target_quat, q_planned_rad, DEFAULT_VARIANT, ident.tool, self._branch
         )
         if solution is None:
             return EgmFault(
@@ -283,5 +283,5 @@ class EgmSession:
         if any(abs(a - b) > ident.pos_band_mm for a, b in zip(pos, pos_ref, strict=True)):
             return False
         dot = abs(sum(a * b for a, b in zip(quat, quat_ref, strict=True)))
-        angle_deg = float(rad_to_deg(2.0 * math.acos(min(dot, 1.0))))
+        (angle_deg,) = rad_to_deg_floats((2.0 * math.acos(min(dot, 1.0)),))
         return angle_deg <= ident.orient_band_deg
