@@ -169,7 +169,9 @@ class OnlineSession:
             meta: metadata of the recording (``wobj`` = ``T_base_wobj``; mode set here).
             frames: the EGM frame and tool of the robot program.
             calibration: tracker -> work object and the device tip.
-            checker: the guard: reachability of ``T_wobj_tcp`` (None = no guard).
+            checker: the guard: reachability of ``T_wobj_tcp`` (None = no guard); a kinematic
+                checker (alone or in ``AllOf``) judges the configuration the controller takes
+                (:class:`~twin.teach.checkers.ReferenceGuard`).
             config: session settings.
             tool: the tool whose TCP is taught and recorded (the gun).
             program: the Online Teaching program's buttons and variables (None: the robot

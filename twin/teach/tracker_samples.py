@@ -122,11 +122,11 @@ class TrackerSamples:
         pressed = np.column_stack(
             (self.trigger_value[part] >= TRIGGER_PRESS_THRESHOLD, self.buttons[part])
         )
-        codes = (pressed.astype(np.int64) @ (1 << np.arange(pressed.shape[1]))).tolist()
+        columns = pressed.shape[1]
+        codes = (pressed.astype(np.int64) @ (1 << np.arange(columns))).tolist()
         shared = self._buttons_by_code
-        for code, row in zip(codes, pressed.tolist(), strict=True):
-            if code not in shared:
-                shared[code] = Buttons(*row)
+        for code in set(codes).difference(shared):
+            shared[code] = Buttons(*(bool(code >> bit & 1) for bit in range(columns)))
         block = _PlainBlock(
             pos_mm=self.pos_mm[part].tolist(),
             quat=self.quat[part].tolist(),
