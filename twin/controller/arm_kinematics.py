@@ -8,7 +8,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from twin.pose import Pose
 from twin.robot.frames import tcp_pose_mm
-from twin.robot.ik import ik_branches, nearest_ik
+from twin.robot.ik import ik_branch_angles, nearest_branch, nearest_ik
 from twin.robot.kinematics import forward_kinematics
 from twin.robot.tool import Tool
 from twin.robot.variants import DEFAULT_VARIANT, RobotVariant
@@ -71,25 +71,26 @@ def ik_path_rad(
         the arm's reach, or a branch switch = passing a singularity), else None.
 
     """
-    p_m = mm_to_m(pos_mm)
-    rot = quat_to_matrix(quat)
+    pos = np.asarray(pos_mm, dtype=np.float64)
+    quat_array = np.asarray(quat, dtype=np.float64)
     seed = np.asarray(seed_q_rad, dtype=np.float64)
-    br = ik_branches(p_m, rot, variant, tool, q4_hint_rad=float(seed[3]))
-    q_all, valid = br.q_rad, br.valid  # (n, 8, 6), (n, 8)
-    n = q_all.shape[0]
-    first = _unwrap_to(q_all[0], seed)  # (8, 6)
-    dist = np.where(valid[0], np.sum((first - seed) ** 2, axis=-1), np.inf)
-    branch = int(np.argmin(dist))
-    if not np.isfinite(dist[branch]):
+    n = pos.shape[0]
+    # The branch: the one nearest the seed at the first sample (float math, one pose).
+    first = nearest_branch(pos[0], quat_array[0], seed, variant, tool)
+    if first is None:
         return np.tile(seed, (n, 1)), 0
     if n == 1:  # one pose (an EGM reference): nothing to unwrap along
-        return first[branch][None, :], None
-    q = q_all[:, branch, :].copy()
-    q[0] = first[branch]
+        return np.array(first.q_rad)[None, :], None
+    angles = ik_branch_angles(
+        mm_to_m(pos), quat_to_matrix(quat_array), variant, tool, float(seed[3]), first.branch
+    )
+    q = np.stack([np.broadcast_to(a, (n, 1, 1, 1)).reshape(n) for a in angles.q_rad], axis=-1)
+    valid = np.broadcast_to(angles.exists, (n, 1, 1, 1)).reshape(n)
+    q[0] = _unwrap_to(q[0], seed)
     steps = np.diff(q, axis=0)
     steps = (steps + np.pi) % _TWO_PI - np.pi
     q = np.concatenate((q[:1], q[:1] + np.cumsum(steps, axis=0)), axis=0)
-    bad = np.flatnonzero(~valid[:, branch])
+    bad = np.flatnonzero(~valid)
     jumps = np.flatnonzero(np.max(np.abs(np.diff(q, axis=0)), axis=-1) > _BRANCH_JUMP_RAD) + 1
     worst = np.concatenate((bad, jumps))
     return q, (int(worst.min()) if worst.size else None)

@@ -74,6 +74,8 @@ class BranchAngles:
         exists: ``(..., 2, 1, 1)`` True where the wrist centre is within the arm's reach.
         reach_excess_m, shoulder_r_m, wrist_distance_m: as in :class:`IkBranches`.
 
+    For one branch (``ik_branch_angles(..., branch=b)``) every 2 above is a 1.
+
     """
 
     q_rad: tuple[FloatArray, ...]
@@ -123,11 +125,28 @@ def ik_branch_angles(
     variant: RobotVariant = DEFAULT_VARIANT,
     tool: Tool = TOOL0,
     q4_hint_rad: ArrayLike = 0.0,
+    branch: int | None = None,
 ) -> "BranchAngles":
     """The 8 closed-form branches as per-joint arrays (the fast path of the batch checks).
 
-    Same arguments as :func:`ik_branches`.
+    Same arguments as :func:`ik_branches`; with ``branch`` (0..7) only that branch is
+    computed (the shoulder, elbow and wrist dimensions have size 1), the same operations on
+    an eighth of the values: a path that keeps one branch needs no more.
+
+    Raises:
+        InvalidInputError: ``branch`` is not in 0..7.
+
     """
+    if branch is None:
+        shoulders, elbows, wrists = (0, 1), (0, 1), (0, 1)
+    else:
+        if (
+            isinstance(branch, bool)
+            or not isinstance(branch, int | np.integer)
+            or not 0 <= branch < BRANCH_COUNT
+        ):
+            raise InvalidInputError(f"branch: expected 0..{BRANCH_COUNT - 1}, got {branch!r}")
+        shoulders, elbows, wrists = ((int(branch) >> 2,), ((int(branch) >> 1) & 1,), (branch & 1,))
     p0, r0 = tool0_target(np.asarray(pos_m, np.float64), np.asarray(rot, np.float64), tool)
     a1, c1, c2, c3, c4 = variant.a1_m, variant.c1_m, variant.c2_m, variant.c3_m, variant.c4_m
     # Link-6 axes in the base: x6 = z0 (the flange normal), y6 = y0, z6 = -x0.
@@ -140,8 +159,10 @@ def ik_branch_angles(
     cos1 = np.where(on_axis, 1.0, x / safe_rho)
     sin1 = np.where(on_axis, 0.0, y / safe_rho)
     front = np.arctan2(y, x)
-    sign = np.array([1.0, -1.0])  # shoulder: wrist centre in front of / behind axis 1
-    q1 = np.stack((front, np.where(front > 0, front - np.pi, front + np.pi)), axis=-1)
+    # shoulder: wrist centre in front of / behind axis 1
+    sign = np.array([(1.0, -1.0)[i] for i in shoulders])
+    q1_choices = (front, np.where(front > 0, front - np.pi, front + np.pi))
+    q1 = np.stack([q1_choices[i] for i in shoulders], axis=-1)
     # w = Rz(-q1) @ r6 (rows 0 and 1 flip sign for the rear shoulder choice); w[i][j] per column j.
     w0 = [(cos1 * r6[j][..., 0] + sin1 * r6[j][..., 1])[..., None] * sign for j in range(3)]
     w1 = [(cos1 * r6[j][..., 1] - sin1 * r6[j][..., 0])[..., None] * sign for j in range(2)]
@@ -153,7 +174,7 @@ def ik_branch_angles(
     exists = np.abs(sin_q3) <= 1.0 + 1e-12
     sin_q3 = np.clip(sin_q3, -1.0, 1.0)
     root = np.sqrt(1.0 - sin_q3 * sin_q3)
-    cos_q3 = np.stack((root, -root), axis=-1)  # (..., shoulder, elbow)
+    cos_q3 = np.stack([(root, -root)[i] for i in elbows], axis=-1)  # (..., shoulder, elbow)
     sin_q3 = sin_q3[..., None]
     big_a = c2 - c3 * sin_q3
     big_b = c3 * cos_q3
@@ -186,15 +207,16 @@ def ik_branch_angles(
         q6n = np.where(singular, q6, _flip(q6))
     else:
         q4n, q6n = _flip(q4), _flip(q6)
-    d_front = np.sqrt(d2[..., 0])
+    dr_front = rho - a1
+    d_front = np.sqrt(dr_front * dr_front + dz[..., 0] * dz[..., 0])
     return BranchAngles(
         q_rad=(
             q1[..., None, None],
             q2[..., None],
             q3[..., None],
-            np.stack((q4, q4n), axis=-1),
-            np.stack((q5, -q5), axis=-1),
-            np.stack((q6, q6n), axis=-1),
+            np.stack([(q4, q4n)[i] for i in wrists], axis=-1),
+            np.stack([(q5, -q5)[i] for i in wrists], axis=-1),
+            np.stack([(q6, q6n)[i] for i in wrists], axis=-1),
         ),
         exists=exists[..., None, None],
         reach_excess_m=np.maximum(d_front - (c2 + c3), abs(c2 - c3) - d_front),
