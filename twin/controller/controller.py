@@ -13,6 +13,7 @@ import os
 import sys
 import threading
 import time
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,6 +23,7 @@ from numpy.typing import NDArray
 from egm_bridge.messages import CartesianPose, MciState, RobotFeedback
 from egm_bridge.robot_endpoint import RobotEndpoint
 from rapid import parse_module
+from rapid.ast import Module, key
 from rapid.values import Record
 from twin.controller.arm_kinematics import fk_pose_mm
 from twin.controller.clocks import LockstepClock, RealtimeClock, TickStats
@@ -194,16 +196,35 @@ class VirtualController:
             ControllerStateError: the current program is running.
 
         """
+        modules = [
+            parse_module(p.read_text(encoding="utf-8"), str(p)) for p in program_files(program)
+        ]
+        self.load_modules(modules)
+
+    def load_modules(self, modules: Sequence[Module], fresh: Collection[str] | None = None) -> None:
+        """Make ``modules`` the program of T_ROB1 (stopped, program pointer at ``main``).
+
+        Data start from their declarations, except PERS data of a module that stayed loaded
+        and is not named in ``fresh`` (the modules just loaded or replaced; None = all):
+        they keep their values (same type and size), as on a real controller.
+
+        Raises:
+            ControllerStateError: the current program is running.
+            RapidProgramError: the modules do not link (file:line); the task then has no
+                program.
+
+        """
         with self._lock:
             if self.runner is not None and self.runner.running:
                 raise ControllerStateError("stop the program before loading another")
-            modules = [
-                parse_module(p.read_text(encoding="utf-8"), str(p)) for p in program_files(program)
-            ]
+            old, self.runner = self.runner, None
             instructions, functions = build_handlers(self)
-            self.runner = RapidRunner(
-                modules, instructions, functions, self.signals.has, self.signals.get
+            runner = RapidRunner(
+                list(modules), instructions, functions, self.signals.has, self.signals.get
             )
+            if old is not None and fresh is not None:
+                _keep_persistents(old, runner, {key(name) for name in fresh})
+            self.runner = runner
 
     def start(self) -> None:
         """Start RAPID from the program pointer.
@@ -756,6 +777,21 @@ class VirtualController:
                 egm_stops=self.counters["egm_stops"],
                 seed=self.config.seed,
             )
+
+
+def _keep_persistents(old: RapidRunner, new: RapidRunner, fresh: set[str]) -> None:
+    """Give PERS data of modules not in ``fresh`` (keys) their values in ``old`` (same type)."""
+    for name, slot in new.globals.items():
+        before = old.globals.get(name)
+        if (
+            slot.storage == "PERS"
+            and before is not None
+            and key(slot.module) not in fresh
+            and key(before.module) == key(slot.module)
+            and key(before.type_name) == key(slot.type_name)
+            and before.dims == slot.dims
+        ):
+            slot.value = before.value
 
 
 def resolve_program_path(program: str) -> list[Path]:

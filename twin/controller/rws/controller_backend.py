@@ -18,8 +18,7 @@ from rapid import parse_module
 from rapid.ast import Module, key
 from rapid.exceptions import RapidError
 from twin.controller.controller import ControllerStateError, VirtualController
-from twin.controller.rapid_instructions import build_handlers
-from twin.controller.rapid_runner import RapidProgramError, RapidRunner, RapidRuntimeError
+from twin.controller.rapid_runner import RapidProgramError, RapidRuntimeError
 from twin.controller.rws.backend import (
     NO_EXTAX,
     ElogEntry,
@@ -134,15 +133,12 @@ class ControllerBackend:
                 f"loadmod {path}: {exc}", SYS_CTRL_E_RAPID_SYNTAX_ERROR
             ) from exc
         controller = self._controller
-        # The controller lock keeps its tick thread off the runner while it is swapped.
-        # VirtualController has no public "load one module into the program" method yet.
-        with self._lock, controller._lock:
+        with self._lock:
             if controller.rapid_running():
                 raise RwsControllerError(
                     f"loadmod {path}: RAPID runs in {TASK}: stop it before loading a module",
                     SYS_CTRL_E_EXEC_STATE,
                 )
-            old = controller.runner
             current = self._task_modules()
             wanted = key(module.name)
             if any(key(m.name) == wanted for m in current):
@@ -156,21 +152,12 @@ class ControllerBackend:
             else:
                 modules = (*current, module)
             try:
-                instructions, functions = build_handlers(controller)
-                runner = RapidRunner(
-                    list(modules),
-                    instructions,
-                    functions,
-                    controller.signals.has,
-                    controller.signals.get,
-                )
+                controller.load_modules(modules, fresh=(module.name,))
+            except ControllerStateError as exc:
+                raise RwsControllerError(f"loadmod {path}: {exc}", SYS_CTRL_E_EXEC_STATE) from exc
             except RapidProgramError as exc:
-                controller.runner = None
                 self._unlinked = (modules, str(exc))
                 return
-            if old is not None:
-                _keep_persistents(old, runner, module.name)
-            controller.runner = runner
             self._unlinked = None
 
     def _task_modules(self) -> tuple[Module, ...]:
@@ -276,18 +263,3 @@ class ControllerBackend:
     def event_log(self) -> tuple[ElogEntry, ...]:
         """See RwsBackend."""
         return tuple(elog_entry(e) for e in self._controller.events.entries())
-
-
-def _keep_persistents(old: RapidRunner, new: RapidRunner, reloaded: str) -> None:
-    """Give PERS data of modules other than ``reloaded`` their values in ``old`` (same type)."""
-    for name, slot in new.globals.items():
-        before = old.globals.get(name)
-        if (
-            slot.storage == "PERS"
-            and before is not None
-            and key(slot.module) != key(reloaded)
-            and key(before.module) == key(slot.module)
-            and key(before.type_name) == key(slot.type_name)
-            and before.dims == slot.dims
-        ):
-            slot.value = before.value
