@@ -178,3 +178,32 @@ def test_batched_programmed_motion_equals_tick_by_tick(tmp_path):
     a, b = batched.score(20.0), stepped.score(20.0)
     assert a.dft_mean_um == pytest.approx(b.dft_mean_um, rel=1e-9)
     assert a.gun_on_s == pytest.approx(b.gun_on_s, rel=1e-9)
+
+
+def test_loading_a_program_drops_the_interrupts_of_the_one_before(tmp_path):
+    body = """  VAR intnum intGrip;
+  VAR num presses := 0;
+  PROC main()
+    CONNECT intGrip WITH GripTrap;
+    ISignalDI GripButton, 1, intGrip;
+    WaitTime 10;
+  ENDPROC
+  TRAP GripTrap
+    presses := presses + 1;
+  ENDTRAP
+"""
+    ctl = _controller(tmp_path, body)
+    ctl.start()
+    ctl.run(0.1)
+    old = ctl.runner
+    ctl.stop()
+    ctl.load_program(str(tmp_path / "T.mod"))
+    assert ctl.runner is not old
+    ctl.set_signal("GripButton", 1)  # nothing connected now: the old TRAP must not be queued
+    assert not old._pending
+    ctl.set_signal("GripButton", 0)
+    ctl.start()
+    ctl.run(0.1)
+    ctl.set_signal("GripButton", 1)
+    ctl.run(0.1)
+    assert ctl.read_variable("presses") == "1"

@@ -218,6 +218,7 @@ class VirtualController:
             if self.runner is not None and self.runner.running:
                 raise ControllerStateError("stop the program before loading another")
             old, self.runner = self.runner, None
+            self.signals.unsubscribe_all()  # the old program's interrupts go with it
             instructions, functions = build_handlers(self)
             runner = RapidRunner(
                 list(modules), instructions, functions, self.signals.has, self.signals.get

@@ -162,6 +162,11 @@ class SignalTable:
         with self._lock:
             self._subs.pop(sub_id, None)
 
+    def unsubscribe_all(self) -> None:
+        """Remove every subscription (the program that connected them is unloaded)."""
+        with self._lock:
+            self._subs.clear()
+
 
 def _edge_matches(edge: int, value: float) -> bool:
     if edge == EDGE_BOTH:
