@@ -420,9 +420,9 @@ class OnlineSession:
         branch the controller, moving continuously, could only reach by crossing it.
         Releasing and retaking control also clears the hold.
         """
-        assert self._guard is not None and self._reference is not None
+        guard = self._guard
+        assert guard is not None and self._reference is not None
         seed = deg_to_rad_floats(self._planned_deg)
-        ok = self._guard.state_code(target, egm.pos_mm, egm.quat, seed) == _OK_CODE
         if self._guard_holding:
             held = self._reference
             near = np.linalg.norm(np.subtract(target.pos_mm, held.pos_mm)) <= (
@@ -430,7 +430,8 @@ class OnlineSession:
             ) and np.degrees(float(quat_angle_rad(target.quat, held.quat))) <= (
                 self.config.guard_resume_deg
             )
-            if not (ok and near):
+            # far from the held reference the prediction cannot release the hold: skip it
+            if not (near and guard.state_code(target, egm.pos_mm, egm.quat, seed) == _OK_CODE):
                 self._resume_since_s = None
             elif self._resume_since_s is None:
                 self._resume_since_s = self._t_s
@@ -438,12 +439,13 @@ class OnlineSession:
                 self._guard_holding = False
                 self._event("guard_resume", "references follow the device again")
             return not self._guard_holding
-        if not ok:
-            reach = self._guard.check(target, egm.pos_mm, egm.quat, seed)
-            self._guard_holding = True
-            self._resume_since_s = None
-            self._event("guard_hold", f"reference held: {reach.state}: {reach.reason}")
-        return ok
+        if guard.state_code(target, egm.pos_mm, egm.quat, seed) == _OK_CODE:
+            return True
+        reach = guard.check(target, egm.pos_mm, egm.quat, seed)
+        self._guard_holding = True
+        self._resume_since_s = None
+        self._event("guard_hold", f"reference held: {reach.state}: {reach.reason}")
+        return False
 
     def run(self, sensor: SensorEndpoint, max_s: float) -> OnlineResult:
         """Serve the controller in real time until the session ends or ``max_s`` [s] passed.
