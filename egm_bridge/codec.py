@@ -45,6 +45,13 @@ from egm_bridge.messages import (
 )
 from egm_bridge.orientation import euler_zyx_deg_to_quat, quat_norm_error
 from egm_bridge.proto import egm_pb2
+from egm_bridge.wire_format import (
+    path_correction_bytes,
+    read_plain_robot,
+    read_plain_sensor,
+    robot_bytes,
+    sensor_bytes,
+)
 
 UINT32_MAX = 2**32 - 1
 MAX_RAPID_DNUM = 40
@@ -52,10 +59,12 @@ MAX_EXTERNAL_JOINTS = 6
 CARTESIAN_SPEED_COUNT = 6
 
 _MOTORS_ON = egm_pb2.EgmMotorState.MOTORS_ON
-_MOTORS_OFF = egm_pb2.EgmMotorState.MOTORS_OFF
 _RAPID_RUNNING = egm_pb2.EgmRapidCtrlExecState.RAPID_RUNNING
-_RAPID_STOPPED = egm_pb2.EgmRapidCtrlExecState.RAPID_STOPPED
+_MSGTYPE_DATA = egm_pb2.EgmHeader.MSGTYPE_DATA
+_MSGTYPE_CORRECTION = egm_pb2.EgmHeader.MSGTYPE_CORRECTION
 _MCI_STATES = {int(state): state for state in MciState}
+_CORRECTION = MessageType.CORRECTION
+_PATH_CORRECTION = MessageType.PATH_CORRECTION
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,14 +160,18 @@ def _check_pose(field: str, pose: CartesianPose, tol: float) -> None:
     _check_quat(f"{field}.orient", pose.quat, tol)
 
 
-def _write_pose(pose: CartesianPose, target: egm_pb2.EgmPose) -> None:
-    pos = target.pos
-    pos.x, pos.y, pos.z = pose.pos_mm
-    orient = target.orient
-    orient.u0, orient.u1, orient.u2, orient.u3 = pose.quat
-    if pose.euler_deg is not None:
-        euler = target.euler
-        euler.x, euler.y, euler.z = pose.euler_deg
+def _plain_pose_is_valid(pose: CartesianPose, tol: float) -> bool:
+    """Fast test: a pose without Euler angles that certainly passes ``_check_pose``."""
+    pos = pose.pos_mm
+    quat = pose.quat
+    return (
+        pose.euler_deg is None
+        and len(pos) == 3
+        and len(quat) == 4
+        and math.isfinite(sum(pos))
+        # A NaN or infinite component makes the norm error NaN or infinite: this fails too.
+        and quat_norm_error(quat) <= tol
+    )
 
 
 def _decode_pose(field: str, source: egm_pb2.EgmPose, tol: float) -> CartesianPose:
@@ -210,7 +223,41 @@ def encode_robot_feedback(
     Raises:
         EgmFieldError: A value is invalid (the error names the field).
     """
-    tol = settings.quat_norm_tolerance
+    if not _plain_feedback_is_valid(feedback, settings.quat_norm_tolerance):
+        _check_feedback(feedback, settings.quat_norm_tolerance)
+    data = robot_bytes(feedback)
+    _check_size("datagram", len(data), settings)
+    return data
+
+
+def _plain_feedback_is_valid(feedback: RobotFeedback, tol: float) -> bool:
+    """Fast test: the usual feedback (no optional parts) that certainly passes ``_check_feedback``.
+
+    False means "not sure": the detailed checks then decide, and raise the error naming the field.
+    """
+    joints = feedback.joints_deg
+    planned = feedback.planned_joints_deg
+    return (
+        0 <= feedback.seqno <= UINT32_MAX
+        and 0 <= feedback.tm_ms <= UINT32_MAX
+        and feedback.unix_time_us >= 0
+        and len(joints) == JOINT_COUNT
+        and len(planned) == JOINT_COUNT
+        and feedback.mci_state in _MCI_STATES
+        and feedback.move_index is None
+        and feedback.external_joints_deg is None
+        and feedback.planned_external_joints_deg is None
+        and feedback.measured_force is None
+        and feedback.rapid_from_robot is None
+        and _plain_pose_is_valid(feedback.pose, tol)
+        and _plain_pose_is_valid(feedback.planned_pose, tol)
+        # The sum of finite values is finite unless it overflows (then the detailed checks run).
+        and math.isfinite(sum(joints) + sum(planned) + feedback.utilization_pct)
+    )
+
+
+def _check_feedback(feedback: RobotFeedback, tol: float) -> None:
+    """Every check of a feedback to send, in order; raises the first error found."""
     _check_uint32("header.seqno", feedback.seqno)
     _check_uint32("header.tm", feedback.tm_ms)
     if feedback.unix_time_us < 0:
@@ -235,50 +282,6 @@ def encode_robot_feedback(
     for field, values, limit in optional:
         if values is not None:
             _optional_values(field, values, limit)
-    return _serialise_robot(feedback, settings)
-
-
-def _serialise_robot(feedback: RobotFeedback, settings: CodecSettings) -> bytes:
-    """Build and serialise the ``EgmRobot`` of an already validated feedback."""
-    msg = egm_pb2.EgmRobot()
-    header = msg.header
-    header.seqno = feedback.seqno
-    header.tm = feedback.tm_ms
-    header.mtype = egm_pb2.EgmHeader.MSGTYPE_DATA
-    sec, usec = divmod(feedback.unix_time_us, 1_000_000)
-    parts = (
-        (msg.feedBack, feedback.joints_deg, feedback.pose, feedback.external_joints_deg),
-        (
-            msg.planned,
-            feedback.planned_joints_deg,
-            feedback.planned_pose,
-            feedback.planned_external_joints_deg,
-        ),
-    )
-    for part, joints, pose, external in parts:
-        part.joints.joints.extend(joints)
-        _write_pose(pose, part.cartesian)
-        if external:
-            part.externalJoints.joints.extend(external)
-        clock = part.time
-        clock.sec = sec
-        clock.usec = usec
-    msg.motorState.state = _MOTORS_ON if feedback.motors_on else _MOTORS_OFF
-    msg.mciState.state = int(feedback.mci_state)
-    msg.mciConvergenceMet = feedback.convergence_met
-    msg.rapidExecState.state = _RAPID_RUNNING if feedback.rapid_running else _RAPID_STOPPED
-    if feedback.measured_force:
-        force = msg.measuredForce
-        force.fcActive = True
-        force.force.extend(feedback.measured_force)
-    msg.utilizationRate = feedback.utilization_pct
-    if feedback.move_index is not None:
-        msg.moveIndex = feedback.move_index
-    if feedback.rapid_from_robot:
-        msg.RAPIDfromRobot.dnum.extend(feedback.rapid_from_robot)
-    data = msg.SerializeToString()
-    _check_size("datagram", len(data), settings)
-    return data
 
 
 def decode_robot_feedback(data: bytes, settings: CodecSettings = DEFAULT_SETTINGS) -> RobotFeedback:
@@ -296,12 +299,64 @@ def decode_robot_feedback(data: bytes, settings: CodecSettings = DEFAULT_SETTING
     """
     _check_size("datagram", len(data), settings)
     msg = _parse(egm_pb2.EgmRobot, data, "EgmRobot")
+    feedback = _decode_laid_out_feedback(data, msg, settings.quat_norm_tolerance)
+    if feedback is None:
+        feedback = _decode_feedback(msg, settings.quat_norm_tolerance)
+    return feedback
+
+
+def _decode_laid_out_feedback(
+    data: bytes, msg: egm_pb2.EgmRobot, tol: float
+) -> RobotFeedback | None:
+    """Fast path of ``_decode_feedback``: the usual feedback in its canonical layout.
+
+    The doubles and states come from ``read_plain_robot`` (the datagram's bytes; protobuf has
+    parsed the same bytes), the header and clock integers from the parsed message. Returns None
+    when in any doubt; ``_decode_feedback`` then decides and names the field.
+    """
+    values = read_plain_robot(data)
+    if values is None:
+        return None
+    header = msg.header
+    clock = msg.feedBack.time
+    quat = values[9:13]
+    planned_quat = values[22:26]
+    utilization = values[30]
+    if not (
+        header.mtype == _MSGTYPE_DATA
+        and header.HasField("seqno")
+        and header.HasField("tm")
+        and clock.HasField("sec")
+        and clock.HasField("usec")
+        # The sum of finite values is finite unless it overflows (then the detailed checks run).
+        and math.isfinite(sum(values[:26]) + utilization)
+        and quat_norm_error(quat) <= tol
+        and quat_norm_error(planned_quat) <= tol
+    ):
+        return None
+    return RobotFeedback(
+        seqno=header.seqno,
+        tm_ms=header.tm,
+        joints_deg=values[:6],
+        planned_joints_deg=values[13:19],
+        pose=CartesianPose(values[6:9], quat),
+        planned_pose=CartesianPose(values[19:22], planned_quat),
+        unix_time_us=clock.sec * 1_000_000 + clock.usec,
+        motors_on=values[26] == _MOTORS_ON,
+        mci_state=_MCI_STATES[values[27]],
+        rapid_running=values[29] == _RAPID_RUNNING,
+        convergence_met=values[28] == 1,
+        utilization_pct=utilization,
+    )
+
+
+def _decode_feedback(msg: egm_pb2.EgmRobot, tol: float) -> RobotFeedback:
+    """Every check of a parsed controller message, in order; raises the first error found."""
     _check_initialized(msg)
-    tol = settings.quat_norm_tolerance
     if not msg.HasField("header"):
         raise EgmMissingFieldError("header", "the controller message needs a header")
     header = msg.header
-    if header.mtype != egm_pb2.EgmHeader.MSGTYPE_DATA:
+    if header.mtype != _MSGTYPE_DATA:
         raise EgmMessageTypeError(
             "header.mtype", f"expected MSGTYPE_DATA (2) from a controller, got {header.mtype}"
         )
@@ -382,8 +437,55 @@ def encode_sensor_command(
     Raises:
         EgmFieldError: A value is invalid or a required part is missing (names the field).
     """
-    if command.mtype == MessageType.PATH_CORRECTION:
-        return _encode_path_correction(command, settings)
+    if command.mtype == _PATH_CORRECTION:
+        _check_path_correction(command)
+        data = path_correction_bytes(command)
+    else:
+        if not _plain_correction_is_valid(command, settings.quat_norm_tolerance):
+            _check_correction(command, settings.quat_norm_tolerance)
+        data = sensor_bytes(command)
+    _check_size("datagram", len(data), settings)
+    return data
+
+
+def _check_sensor_header(command: SensorCommand) -> None:
+    if command.seqno is not None:
+        _check_uint32("header.seqno", command.seqno)
+    if command.tm_ms is not None:
+        _check_uint32("header.tm", command.tm_ms)
+
+
+def _plain_correction_is_valid(command: SensorCommand, tol: float) -> bool:
+    """Fast test: a joint and/or quaternion-pose correction that passes ``_check_correction``.
+
+    False means "not sure": the detailed checks then decide, and raise the error naming the field.
+    """
+    joints = command.joints_deg
+    pose = command.pose
+    seqno = command.seqno
+    tm_ms = command.tm_ms
+    if not (
+        command.mtype == _CORRECTION
+        and (seqno is None or 0 <= seqno <= UINT32_MAX)
+        and (tm_ms is None or 0 <= tm_ms <= UINT32_MAX)
+        and command.external_joints_deg is None
+        and command.joint_speed_deg_s is None
+        and command.cartesian_speed is None
+        and command.external_joint_speed_deg_s is None
+        and command.rapid_dnum is None
+    ):
+        return False
+    if joints is None:
+        return pose is not None and _plain_pose_is_valid(pose, tol)
+    return (
+        len(joints) == JOINT_COUNT
+        and math.isfinite(sum(joints))
+        and (pose is None or _plain_pose_is_valid(pose, tol))
+    )
+
+
+def _check_correction(command: SensorCommand, tol: float) -> None:
+    """Every check of a ``MSGTYPE_CORRECTION`` command to send, in order; raises the first."""
     if command.mtype != MessageType.CORRECTION:
         raise EgmMessageTypeError(
             "header.mtype",
@@ -391,71 +493,34 @@ def encode_sensor_command(
         )
     if command.joints_deg is None and command.pose is None:
         raise EgmMissingFieldError("planned", "a correction needs joints and/or cartesian")
-    msg = egm_pb2.EgmSensor()
-    _encode_sensor_header(command, msg.header)
-    planned = msg.planned
+    _check_sensor_header(command)
     if command.joints_deg is not None:
         _check_joints("planned.joints", command.joints_deg)
-        planned.joints.joints.extend(command.joints_deg)
     if command.pose is not None:
-        _check_pose("planned.cartesian", command.pose, settings.quat_norm_tolerance)
-        _write_pose(command.pose, planned.cartesian)
+        _check_pose("planned.cartesian", command.pose, tol)
     if command.external_joints_deg is not None:
-        planned.externalJoints.joints.extend(
-            _optional_values(
-                "planned.externalJoints", command.external_joints_deg, MAX_EXTERNAL_JOINTS
-            )
-        )
+        _optional_values("planned.externalJoints", command.external_joints_deg, MAX_EXTERNAL_JOINTS)
     if command.joint_speed_deg_s is not None:
         _check_joints("speedRef.joints", command.joint_speed_deg_s)
-        msg.speedRef.joints.joints.extend(command.joint_speed_deg_s)
     if command.cartesian_speed is not None:
         _check_count("speedRef.cartesians", command.cartesian_speed, CARTESIAN_SPEED_COUNT)
         _check_finite("speedRef.cartesians", command.cartesian_speed)
-        msg.speedRef.cartesians.value.extend(command.cartesian_speed)
     if command.external_joint_speed_deg_s is not None:
-        msg.speedRef.externalJoints.joints.extend(
-            _optional_values(
-                "speedRef.externalJoints",
-                command.external_joint_speed_deg_s,
-                MAX_EXTERNAL_JOINTS,
-            )
+        _optional_values(
+            "speedRef.externalJoints", command.external_joint_speed_deg_s, MAX_EXTERNAL_JOINTS
         )
     if command.rapid_dnum is not None:
-        msg.RAPIDtoRobot.dnum.extend(
-            _optional_values("RAPIDtoRobot.dnum", command.rapid_dnum, MAX_RAPID_DNUM)
-        )
-    if command.rapid_digital is not None:
-        msg.RAPIDtoRobot.digVal = command.rapid_digital
-    data = msg.SerializeToString()
-    _check_size("datagram", len(data), settings)
-    return data
+        _optional_values("RAPIDtoRobot.dnum", command.rapid_dnum, MAX_RAPID_DNUM)
 
 
-def _encode_sensor_header(command: SensorCommand, header: egm_pb2.EgmHeader) -> None:
-    header.mtype = int(command.mtype)
-    if command.seqno is not None:
-        _check_uint32("header.seqno", command.seqno)
-        header.seqno = command.seqno
-    if command.tm_ms is not None:
-        _check_uint32("header.tm", command.tm_ms)
-        header.tm = command.tm_ms
-
-
-def _encode_path_correction(command: SensorCommand, settings: CodecSettings) -> bytes:
+def _check_path_correction(command: SensorCommand) -> None:
+    """Every check of a ``MSGTYPE_PATH_CORRECTION`` command to send, in order."""
     if command.path_corr_mm is None or command.path_corr_age_ms is None:
         raise EgmMissingFieldError("pathCorr", "a path correction needs pos and age")
-    msg = egm_pb2.EgmSensorPathCorr()
-    _encode_sensor_header(command, msg.header)
+    _check_sensor_header(command)
     _check_count("pathCorr.pos", command.path_corr_mm, 3)
     _check_finite("pathCorr.pos", command.path_corr_mm)
     _check_uint32("pathCorr.age", command.path_corr_age_ms)
-    corr = msg.pathCorr
-    corr.pos.x, corr.pos.y, corr.pos.z = command.path_corr_mm
-    corr.age = command.path_corr_age_ms
-    data = msg.SerializeToString()
-    _check_size("datagram", len(data), settings)
-    return data
 
 
 def decode_sensor_command(data: bytes, settings: CodecSettings = DEFAULT_SETTINGS) -> SensorCommand:
@@ -476,6 +541,46 @@ def decode_sensor_command(data: bytes, settings: CodecSettings = DEFAULT_SETTING
     """
     _check_size("datagram", len(data), settings)
     msg = _parse(egm_pb2.EgmSensor, data, "EgmSensor")
+    command = _decode_laid_out_correction(data, msg, settings.quat_norm_tolerance)
+    if command is None:
+        command = _decode_command(msg, data, settings.quat_norm_tolerance)
+    return command
+
+
+def _decode_laid_out_correction(
+    data: bytes, msg: egm_pb2.EgmSensor, tol: float
+) -> SensorCommand | None:
+    """Fast path of ``_decode_command``: a joint and/or quaternion-pose correction, canonical.
+
+    The doubles come from ``read_plain_sensor`` (the datagram's bytes; protobuf has parsed the
+    same bytes), the header from the parsed message (``mtype == MSGTYPE_CORRECTION`` implies
+    it is there: an absent mtype reads 0). Returns None when in any doubt; ``_decode_command``
+    then decides and names the field.
+    """
+    values = read_plain_sensor(data)
+    header = msg.header
+    if values is None or header.mtype != _MSGTYPE_CORRECTION:
+        return None
+    joints, pose_values = values
+    pose = None
+    if joints is not None and not math.isfinite(sum(joints)):
+        return None
+    if pose_values is not None:
+        pos, quat = pose_values[:3], pose_values[3:]
+        if not (math.isfinite(sum(pos)) and quat_norm_error(quat) <= tol):
+            return None
+        pose = CartesianPose(pos, quat)
+    return SensorCommand(
+        mtype=_CORRECTION,
+        seqno=header.seqno if header.HasField("seqno") else None,
+        tm_ms=header.tm if header.HasField("tm") else None,
+        joints_deg=joints,
+        pose=pose,
+    )
+
+
+def _decode_command(msg: egm_pb2.EgmSensor, data: bytes, tol: float) -> SensorCommand:
+    """Every check of a parsed sensor message, in order; raises the first error found."""
     if not msg.HasField("header") or not msg.header.HasField("mtype"):
         raise EgmMissingFieldError("header.mtype", "a sensor message needs a message type")
     header = msg.header
@@ -483,7 +588,7 @@ def decode_sensor_command(data: bytes, settings: CodecSettings = DEFAULT_SETTING
     tm_ms = header.tm if header.HasField("tm") else None
     if header.mtype == egm_pb2.EgmHeader.MSGTYPE_PATH_CORRECTION:
         return _decode_path_correction(data, seqno, tm_ms)
-    if header.mtype != egm_pb2.EgmHeader.MSGTYPE_CORRECTION:
+    if header.mtype != _MSGTYPE_CORRECTION:
         raise EgmMessageTypeError(
             "header.mtype",
             "expected MSGTYPE_CORRECTION (3) or MSGTYPE_PATH_CORRECTION (4) from a sensor, "
@@ -500,7 +605,7 @@ def decode_sensor_command(data: bytes, settings: CodecSettings = DEFAULT_SETTING
         joints = tuple(planned.joints.joints)
         _check_joints("planned.joints", joints)
     if has_pose:
-        pose = _decode_pose("planned.cartesian", planned.cartesian, settings.quat_norm_tolerance)
+        pose = _decode_pose("planned.cartesian", planned.cartesian, tol)
     if planned.HasField("externalJoints"):
         ext = _decoded_values(
             "planned.externalJoints", planned.externalJoints.joints, MAX_EXTERNAL_JOINTS
