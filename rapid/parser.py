@@ -26,8 +26,10 @@ Grammar (upper case = reserved word; ``[]`` optional, ``{}`` repeated)::
 """
 
 import dataclasses
+import gc
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from itertools import accumulate
 from typing import Any
 
@@ -829,12 +831,14 @@ def parse_module(text: str, path: str = "<rapid>") -> ast.Module:
         RapidSyntaxError: with file:line:col and what was expected.
 
     """
-    return Parser(tokenize_for_parser(text, path), path).module()
+    with _collector_paused():
+        return Parser(tokenize_for_parser(text, path), path).module()
 
 
 def parse_tokens(tokens: list[Token], path: str) -> ast.Module:
     """Parse a module from tokens made by :func:`rapid.lexer.tokenize` (comments allowed)."""
-    return Parser([t for t in tokens if t.kind != COMMENT], path).module()
+    with _collector_paused():
+        return Parser([t for t in tokens if t.kind != COMMENT], path).module()
 
 
 def parse_expression(text: str, path: str = "<expression>") -> ast.Expr:
@@ -865,6 +869,23 @@ def parse_statements(text: str, path: str = "<statements>") -> tuple[ast.Stmt, .
     if tail.kind != EOF:
         raise parser.error(tail, "a statement")
     return body
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector while a module's tree is built (speed).
+
+    A module allocates tens of thousands of tokens and nodes, none in a reference cycle, and
+    each collection the allocations trigger rescans all of them (20-40 % of the parse time).
+    The collector is enabled again afterwards unless it was already off.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _one_of(words: tuple[str, ...]) -> str:
