@@ -9,12 +9,19 @@
 ``wait_command`` returning the reply of a ``SensorEndpoint`` echo in a second process (which
 answers each feedback with a joint command), over loopback UDP.
 
+``cpu_us`` / ``wall_us``: each codec function on its own, in thread CPU time and in wall time
+[us per call], best of ``--repeats`` runs of ``--cycles`` calls: ``encode_robot_feedback`` and
+``decode_robot_feedback`` of that ``EgmRobot``, ``encode_sensor_command`` and
+``decode_sensor_command`` of the joint reply, and ``*_pose`` of a pose reply (position +
+quaternion, what pose guidance sends). ``codec_cpu_us_per_cycle`` is ``codec_us_per_cycle`` in
+CPU time. CPU time is the figure to compare on a shared machine: other load inflates wall time.
+
 Baseline: the 4 ms EGM cycle. ``headroom_vs_4ms`` = 4000 us / ``codec_us_per_cycle`` (how many
 times the codec work fits in one cycle). Target: ``codec_us_per_cycle`` <= 20 (exit 1 if not).
 
 Usage: ``python benchmarks/egm_codec.py [--json] [--cycles N] [--repeats R] [--round-trips M]``.
-``--json`` prints one object with exactly ``codec_us_per_cycle``, ``loopback_rtt_us``,
-``headroom_vs_4ms``.
+``--json`` prints one object with ``codec_us_per_cycle``, ``loopback_rtt_us``,
+``headroom_vs_4ms``, ``codec_cpu_us_per_cycle``, ``cpu_us`` and ``wall_us``.
 """
 
 import argparse
@@ -23,7 +30,9 @@ import multiprocessing
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from multiprocessing.connection import Connection
+from typing import Any
 
 from egm_bridge import (
     CartesianPose,
@@ -32,6 +41,7 @@ from egm_bridge import (
     RobotFeedback,
     SensorCommand,
     SensorEndpoint,
+    decode_robot_feedback,
     decode_sensor_command,
     encode_robot_feedback,
     encode_sensor_command,
@@ -63,18 +73,56 @@ def _feedback(seqno: int) -> RobotFeedback:
     )
 
 
-def codec_us_per_cycle(cycles: int, repeats: int) -> float:
-    """Best over ``repeats`` of the mean encode + decode time of one cycle [us]."""
-    feedback = _feedback(1)
-    reply = encode_sensor_command(SensorCommand.for_joints((1, 2, 3, 4, 5, 6), seqno=1, tm_ms=4))
+_JOINT_REPLY = SensorCommand.for_joints((1, 2, 3, 4, 5, 6), seqno=1, tm_ms=4)
+_POSE_REPLY = SensorCommand.for_pose(
+    CartesianPose((812.5, 96.75, 1011.0), (0.7071067811865476, 0.0, 0.7071067811865476, 0.0)),
+    seqno=17,
+    tm_ms=68,
+)
+
+
+def _best_us(
+    work: Callable[[], Any], cycles: int, repeats: int, clock: Callable[[], float]
+) -> float:
+    """Best over ``repeats`` of the mean time of one ``work()`` call by ``clock`` [us]."""
     runs = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         for _ in range(cycles):
-            encode_robot_feedback(feedback)
-            decode_sensor_command(reply)
-        runs.append((time.perf_counter() - start) / cycles * 1e6)
+            work()
+        runs.append((clock() - start) / cycles * 1e6)
     return min(runs)
+
+
+def codec_us_per_cycle(cycles: int, repeats: int, clock: Callable[[], float]) -> float:
+    """Best over ``repeats`` of the mean encode + decode time of one cycle by ``clock`` [us]."""
+    feedback = _feedback(1)
+    reply = encode_sensor_command(_JOINT_REPLY)
+
+    def cycle() -> None:
+        encode_robot_feedback(feedback)
+        decode_sensor_command(reply)
+
+    return _best_us(cycle, cycles, repeats, clock)
+
+
+def per_function_us(cycles: int, repeats: int, clock: Callable[[], float]) -> dict[str, float]:
+    """Each codec function on its own, best over ``repeats`` by ``clock`` [us per call]."""
+    feedback = _feedback(1)
+    datagrams = {
+        "robot": encode_robot_feedback(feedback),
+        "joints": encode_sensor_command(_JOINT_REPLY),
+        "pose": encode_sensor_command(_POSE_REPLY),
+    }
+    work: dict[str, Callable[[], Any]] = {
+        "encode_robot_feedback": lambda: encode_robot_feedback(feedback),
+        "decode_sensor_command": lambda: decode_sensor_command(datagrams["joints"]),
+        "decode_sensor_command_pose": lambda: decode_sensor_command(datagrams["pose"]),
+        "decode_robot_feedback": lambda: decode_robot_feedback(datagrams["robot"]),
+        "encode_sensor_command": lambda: encode_sensor_command(_JOINT_REPLY),
+        "encode_sensor_command_pose": lambda: encode_sensor_command(_POSE_REPLY),
+    }
+    return {name: round(_best_us(func, cycles, repeats, clock), 3) for name, func in work.items()}
 
 
 def _echo(conn: Connection) -> None:
@@ -114,6 +162,13 @@ def loopback_rtt_us(round_trips: int) -> float:
             echo.terminate()
 
 
+def format_table(cpu_us: dict[str, float], wall_us: dict[str, float]) -> str:
+    """The per-function figures as a text table [us per call]."""
+    lines = [f"{'function':28s} {'CPU us':>8s} {'wall us':>8s}"]
+    lines += [f"{name:28s} {cpu_us[name]:8.2f} {wall_us[name]:8.2f}" for name in cpu_us]
+    return "\n".join(lines)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -121,19 +176,27 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=25, help="codec repeats")
     parser.add_argument("--round-trips", type=int, default=2_000, help="loopback round trips")
     args = parser.parse_args()
-    codec_us = codec_us_per_cycle(args.cycles, args.repeats)
+    codec_us = codec_us_per_cycle(args.cycles, args.repeats, time.perf_counter)
+    codec_cpu_us = codec_us_per_cycle(args.cycles, args.repeats, time.thread_time)
+    cpu_us = per_function_us(args.cycles, args.repeats, time.thread_time)
+    wall_us = per_function_us(args.cycles, args.repeats, time.perf_counter)
     rtt_us = loopback_rtt_us(args.round_trips)
     figures = {
         "codec_us_per_cycle": round(codec_us, 3),
         "loopback_rtt_us": round(rtt_us, 1),
         "headroom_vs_4ms": round(CYCLE_US / codec_us, 1),
+        "codec_cpu_us_per_cycle": round(codec_cpu_us, 3),
+        "cpu_us": cpu_us,
+        "wall_us": wall_us,
     }
     if args.json:
         print(json.dumps(figures))
     else:
         print(f"codec per cycle   {codec_us:8.2f} us  (target <= {TARGET_CODEC_US:g} us)")
+        print(f"  in CPU time     {codec_cpu_us:8.2f} us")
         print(f"loopback RTT      {rtt_us:8.1f} us  ({rtt_us / CYCLE_US:.1%} of the 4 ms cycle)")
         print(f"headroom vs 4 ms  {CYCLE_US / codec_us:8.1f} x  (4000 us / codec per cycle)")
+        print(format_table(cpu_us, wall_us))
     return 0 if codec_us <= TARGET_CODEC_US else 1
 
 

@@ -140,12 +140,10 @@ def _check_initialized(message: Message) -> None:
 
 
 def _parse(message_type: type[Message], data: bytes, what: str) -> Message:
-    message = message_type()
     try:
-        message.ParseFromString(data)
+        return message_type.FromString(data)
     except (DecodeError, ValueError, RuntimeError) as exc:
         raise EgmDecodeError("datagram", f"not a valid {what} message: {exc}") from exc
-    return message
 
 
 # ----------------------------------------------------------------------------- poses

@@ -64,9 +64,17 @@ def varint(value: int) -> bytes:
     return bytes(out)
 
 
+_LENGTHS = tuple(varint(length) for length in range(2048))
+
+
+def _length(length: int) -> bytes:
+    """``varint(length)`` of a submessage length (looked up: EGM datagrams are short)."""
+    return _LENGTHS[length] if length < 2048 else varint(length)
+
+
 def _field(tag: bytes, body: bytes) -> bytes:
     """A length-delimited field: tag, varint length, body."""
-    return tag + varint(len(body)) + body
+    return tag + _length(len(body)) + body
 
 
 def _repeated_doubles(tag: int, values: Sequence[float]) -> bytes:
@@ -140,11 +148,11 @@ def robot_bytes(feedback: RobotFeedback) -> bytes:
     parts = [
         _header(_MTYPE_DATA, feedback.seqno, feedback.tm_ms),
         b"\x12",
-        varint(len(measured) + len(time_field)),
+        _length(len(measured) + len(time_field)),
         measured,
         time_field,
         b"\x1a",
-        varint(len(planned) + len(time_field)),
+        _length(len(planned) + len(time_field)),
         planned,
         time_field,
         states,
@@ -180,7 +188,7 @@ def sensor_bytes(command: SensorCommand) -> bytes:
     parts = [
         _header(int(command.mtype), command.seqno, command.tm_ms),
         b"\x12",
-        _BYTE[len(planned)] if len(planned) < 0x80 else varint(len(planned)),
+        _length(len(planned)),
         planned,
     ]
     speed = b""
