@@ -42,7 +42,6 @@ from rapid.lexer import (
     KEYWORD,
     NUM,
     NUM_AGGREGATE,
-    NUMBER_PATTERN,
     OP,
     STRING,
     Token,
@@ -58,8 +57,9 @@ _CONTINUES_AFTER_LITERAL = frozenset(
 )
 _CONTINUES_AFTER_NAME = _CONTINUES_AFTER_LITERAL | {"(", "{", "."}
 # The pieces of a num_aggregate token: a bracket, a minus sign or a number, each with the blanks
-# and commas after it (the token's spelling is checked by the lexer).
-_AGGREGATE_PIECE_RE = re.compile(rf"(?:[\[\]-]|{NUMBER_PATTERN})[ ,]*")
+# and commas after it. The lexer has checked the token's spelling (NUM_AGGREGATE_PATTERN), so a
+# number is simply a run of number characters that starts with a digit or a point.
+_AGGREGATE_PIECE_RE = re.compile(r"(?:[\[\]-]|[0-9.][0-9.eE+\-]*+)[ ,]*+")
 
 
 def _node_builder(cls: type) -> Callable[..., Any]:
@@ -284,12 +284,16 @@ class Parser:
             dims = self.expr_list("}")
             self.expect_op("}", " after the array dimensions")
         init = None
-        if self.at_op(":="):
+        tok = self.tokens[self.i]
+        if tok.kind == OP and tok.value == ":=":
             self.i += 1
             init = self.expr()
+            tok = self.tokens[self.i]
         elif storage_tok.value == "CONST":
-            raise self.error(self.peek(), "':=' and a value (a CONST needs one)")
-        self.expect_op(";", " after the declaration")
+            raise self.error(tok, "':=' and a value (a CONST needs one)")
+        if tok.kind != OP or tok.value != ";":
+            raise self.error(tok, "';' after the declaration")
+        self.i += 1
         return ast.DataDecl(
             storage_tok.value,
             scope,
@@ -467,6 +471,15 @@ class Parser:
                 args.append(
                     _new_arg(name.value, value, new(ast.Position, (path, tok.line, tok.col)))
                 )
+            elif tok.kind == IDENT and (
+                tokens[self.i + 1].value not in _CONTINUES_AFTER_NAME
+                or tokens[self.i + 1].kind == STRING
+            ):
+                # A lone name (the usual argument): the fast path of expr(), inlined, and one
+                # Position for the argument and its name (speed).
+                self.i += 1
+                pos = new(ast.Position, (path, tok.line, tok.col))
+                args.append(_new_arg(None, _new_name(tok.value, pos), pos))
             else:
                 value = self.expr()
                 args.append(_new_arg(None, value, new(ast.Position, (path, tok.line, tok.col))))
