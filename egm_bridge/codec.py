@@ -17,6 +17,14 @@ ever puts bad data on the wire. Rules (DESIGN §6):
 * a pose needs ``pos`` plus ``orient`` or ``euler``; Euler angles win over the quaternion when
   both are sent (the quaternion is then ignored); a quaternion that is used must have unit norm
   within ``quat_norm_tolerance``; every number must be finite; joint fields have 6 values.
+
+Speed (the controller encodes and decodes once per 4 ms tick): encoders write the bytes with
+``wire_format`` (identical to protobuf's ``SerializeToString``) after a cheap test that the
+value is the usual valid one (``_plain_*_is_valid``: one finiteness sum, the norms, the
+counts); decoders always parse with protobuf first, then read the usual message straight from
+its canonical byte layout (``_decode_laid_out_*``). When a cheap test is not sure, the detailed
+checks (``_check_*``, ``_decode_feedback``, ``_decode_command``) decide and raise the error
+naming the field, exactly as they did on every message before the fast paths.
 """
 
 import math

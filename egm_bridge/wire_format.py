@@ -1,4 +1,4 @@
-"""A hand-written protobuf wire encoder of the EGM messages the codec sends.
+"""A hand-written protobuf wire encoder of the EGM messages, and a reader of their usual layout.
 
 Produces exactly the bytes ``egm_pb2.<Message>(...).SerializeToString()`` gives for the same
 content, at a fraction of the cost: the schema is proto2 (``egm.proto``), so every set field is
@@ -6,8 +6,9 @@ written, fields come in field-number order, and repeated doubles are NOT packed 
 its own ``tag, 8-byte little-endian double`` pair). Tags and fixed blocks are precomputed
 ``struct`` layouts; varints (``seqno``, ``tm``, clock, lengths) are built per message.
 
-The functions take values the codec has already validated (counts, ranges, finiteness); they do
-no checking of their own. Wire tags used below are ``(field_number << 3) | wire_type`` with wire
+The encoders take values the codec has already validated (counts, ranges, finiteness); they do
+no checking of their own. The readers (``read_plain_*``, at the end) only ever see datagrams
+protobuf has already parsed. Wire tags used below are ``(field_number << 3) | wire_type`` with wire
 type 0 = varint, 1 = 64-bit, 2 = length-delimited.
 """
 
