@@ -9,6 +9,7 @@ import re
 from typing import NamedTuple
 
 from rapid.exceptions import RapidSyntaxError
+from rapid.gc_pause import gc_paused
 
 IDENT = "ident"
 KEYWORD = "keyword"
@@ -209,7 +210,8 @@ def tokenize(text: str, path: str = "<rapid>", keep_comments: bool = True) -> li
         RapidSyntaxError: an unexpected character or an unterminated string (file:line:col).
 
     """
-    return _scan(text, path, keep_comments, _LINE_TOKEN_RE)
+    with gc_paused():
+        return _scan(text, path, keep_comments, _LINE_TOKEN_RE)
 
 
 def tokenize_for_parser(text: str, path: str = "<rapid>") -> list[Token]:
@@ -223,7 +225,8 @@ def tokenize_for_parser(text: str, path: str = "<rapid>") -> list[Token]:
         RapidSyntaxError: as :func:`tokenize`, for the same text at the same place.
 
     """
-    return _scan(text, path, False, _LINE_TOKEN_AGGREGATE_RE)
+    with gc_paused():
+        return _scan(text, path, False, _LINE_TOKEN_AGGREGATE_RE)
 
 
 def _scan(text: str, path: str, keep_comments: bool, line_token_re: re.Pattern[str]) -> list[Token]:

@@ -26,15 +26,14 @@ Grammar (upper case = reserved word; ``[]`` optional, ``{}`` repeated)::
 """
 
 import dataclasses
-import gc
 import re
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from itertools import accumulate
 from typing import Any
 
 from rapid import ast
 from rapid.exceptions import RapidSyntaxError
+from rapid.gc_pause import gc_paused
 from rapid.lexer import (
     COMMENT,
     EOF,
@@ -844,13 +843,13 @@ def parse_module(text: str, path: str = "<rapid>") -> ast.Module:
         RapidSyntaxError: with file:line:col and what was expected.
 
     """
-    with _collector_paused():
+    with gc_paused():
         return Parser(tokenize_for_parser(text, path), path).module()
 
 
 def parse_tokens(tokens: list[Token], path: str) -> ast.Module:
     """Parse a module from tokens made by :func:`rapid.lexer.tokenize` (comments allowed)."""
-    with _collector_paused():
+    with gc_paused():
         return Parser([t for t in tokens if t.kind != COMMENT], path).module()
 
 
@@ -882,23 +881,6 @@ def parse_statements(text: str, path: str = "<statements>") -> tuple[ast.Stmt, .
     if tail.kind != EOF:
         raise parser.error(tail, "a statement")
     return body
-
-
-@contextmanager
-def _collector_paused() -> Iterator[None]:
-    """Pause Python's cyclic garbage collector while a module's tree is built (speed).
-
-    A module allocates tens of thousands of tokens and nodes, none in a reference cycle, and
-    each collection the allocations trigger rescans all of them (20-40 % of the parse time).
-    The collector is enabled again afterwards unless it was already off.
-    """
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 def _one_of(words: tuple[str, ...]) -> str:
