@@ -40,6 +40,9 @@ sys.path = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 TARGET_LOCKSTEP = 25.0
 TARGET_PROGRAM = 200.0
 TICK_MS = 4.0
+# The lockstep sensor polls this long for the next feedback before sleeping, as the lockstep
+# controller does for the reply (ControllerConfig.lockstep_spin_s).
+SENSOR_SPIN_S = 0.0005
 
 
 def sensor_process(port: int, mode: str, seconds: float) -> None:
@@ -55,7 +58,7 @@ def sensor_process(port: int, mode: str, seconds: float) -> None:
     centre = anchor_q = None
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
-        feedback = sensor.receive(0.5)
+        feedback = sensor.receive(0.5, SENSOR_SPIN_S if mode == "pose" else 0.0)
         if feedback is None:
             continue
         if mode == "joint":

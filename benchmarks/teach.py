@@ -3,21 +3,25 @@
 A simulated operator takes control of a virtual controller running the robot-side Online
 Teaching program (RWS for the buttons, EGM at 250 Hz for the references), records, and paints a
 7-pass raster over the flat panel (paint deposition on), ``--duration-s`` of simulated time
-(default 60 s): operator -> tracker -> ``OnlineSession.step`` -> EGM sensor -> UDP -> virtual
-controller (EGM motion, IK, MuJoCo, paint) -> feedback. All in one thread on loopback.
+(default 60 s). The controller runs in a second process, as a real one runs on its own
+machine: operator -> tracker -> ``OnlineSession.step`` -> EGM sensor -> loopback UDP -> virtual
+controller (EGM motion, IK, MuJoCo, paint) -> feedback; the buttons go over HTTP (RWS). In
+lockstep every controller tick waits for the sensor's reply, and the session's clock is the
+feedback's ``tm`` (the controller's time), so the run is deterministic; the two processes
+work at the same time (the controller steps its motion while the sensor answers).
 
 ``online_rt_factor``: simulated seconds per wall second (target >= 25; baseline = real time,
 factor 1). ``tick_us``: mean wall time per 4 ms tick in the EGM ``codec`` (both ends: encode and
 decode), the controller's ``ik`` (EGM pose -> joints), ``physics`` (MuJoCo), ``paint``
 (deposition) and ``application`` (the teaching session: tracker, calibration, guard, recording),
-measured by wrapping those functions for the run.
+measured by wrapping those functions for the run, each in the process it runs in.
 
-The machine is shared, so wall time also counts time the process waits for a core. The
-``tick_cpu_us`` object gives the same split in CPU time of the benchmark thread
-(``time.thread_time``), plus ``controller_other`` (the rest of the controller's tick: feedback,
-supervision, EGM motion, sockets), ``loop_other`` (the sensor side's receive/send and the loop)
-and ``total``; ``cpu_rt_factor`` is the rehearsal's simulated time per CPU second, the figure
-an unloaded core would reach.
+The machine is shared, so wall time also counts time a process waits for a core. The
+``tick_cpu_us`` object gives the same split in CPU time (``time.thread_time``), plus
+``controller_other`` (the rest of the controller's tick: feedback, supervision, EGM motion,
+sockets), ``controller_total``, ``sensor_other`` (the sensor side's receive/send and the loop)
+and ``sensor_total``; ``cpu_rt_factor`` is simulated time per CPU second of the busier process,
+the figure two unloaded cores would reach.
 
 Usage: ``python benchmarks/teach.py [--json] [--duration-s S] [--seed N]``.
 """
@@ -25,6 +29,7 @@ Usage: ``python benchmarks/teach.py [--json] [--duration-s S] [--seed N]``.
 import argparse
 import functools
 import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -57,6 +62,9 @@ from twin.teach import (  # noqa: E402
 from twin.teach.checkers import make_checker  # noqa: E402
 
 TARGET_RT_FACTOR = 25.0
+# The sensor polls this long for the next feedback before sleeping, as the lockstep controller
+# does for the reply (ControllerConfig.lockstep_spin_s): waking a sleeping process costs more.
+SENSOR_SPIN_S = 0.0005
 SCENE_WOBJ = Pose((1200.0, 500.0, 300.0), (0.5, 0.5, -0.5, -0.5))
 # Relative to where the operator takes control (the robot's home TCP is over the panel).
 SCRIPT = """
@@ -114,52 +122,78 @@ class Totals:
         return wrapper
 
 
-def _patch_codec(totals: Totals) -> None:
-    for module, names, key in (
-        (
-            egm_bridge.robot_endpoint,
-            ("encode_robot_feedback", "decode_sensor_command"),
-            "codec_controller",
-        ),
-        (
-            egm_bridge.sensor_endpoint,
-            ("decode_robot_feedback", "encode_sensor_command"),
-            "codec_sensor",
-        ),
-    ):
-        for name in names:
+def _patch(totals: Totals, module: object, names: tuple[str, ...], key: str) -> None:
+    for name in names:
+        if hasattr(module, name):
             setattr(module, name, totals.timed(key, getattr(module, name)))
-    session_module = twin.controller.egm_session
-    # The EGM pose step's IK: the path IK on one sample, or twin.robot's single-pose routine.
-    for name in ("ik_path_rad", "nearest_branch"):
-        if hasattr(session_module, name):
-            setattr(session_module, name, totals.timed("ik", getattr(session_module, name)))
 
 
-def run(duration_s: float, seed: int) -> dict[str, Any]:
+def controller_process(sensor_port: int, duration_s: float) -> None:
+    """Second process: the virtual controller and its RWS server, timed per part.
+
+    Prints ``ready URL`` once RWS listens, waits for a line on stdin (the session has set the
+    program's variables over RWS by then, as it does before the first tick in one process),
+    runs ``duration_s`` (plus a margin: it free-runs once the sensor stops answering) and
+    prints its totals as one JSON line.
+    """
     totals = Totals()
-    _patch_codec(totals)
-    operator = SimulatedOperator(parse_stroke_script(SCRIPT.format(seed=seed)))
-    ticks = int(duration_s / EGM_TICK_S)
-    with (
-        tempfile.TemporaryDirectory() as root,
-        SensorEndpoint("127.0.0.1", 0) as sensor,
-    ):
+    _patch(
+        totals,
+        egm_bridge.robot_endpoint,
+        ("encode_robot_feedback", "decode_sensor_command"),
+        "codec_controller",
+    )
+    # The EGM pose step's IK: twin.robot's single-pose routine.
+    _patch(totals, twin.controller.egm_session, ("ik_path_rad", "nearest_branch"), "ik")
+    with tempfile.TemporaryDirectory() as root:
         controller = VirtualController(
             ControllerConfig(lockstep=True),
             program="online-teaching",
-            sensor_address=sensor.address,
+            sensor_address=("127.0.0.1", sensor_port),
             part="flat_panel",
         )
         controller.physics.step_tick = totals.timed("physics", controller.physics.step_tick)
         deposition = controller.deposition
         deposition.add = totals.timed("paint", deposition.add)
-        controller_tick = totals.timed("controller", controller.tick)
+        controller.tick = totals.timed("controller", controller.tick)
         server = RwsServer(ControllerBackend(controller), RwsConfig(file_root=Path(root)))
         server.start()
         controller.start()
+        print("ready", server.base_url, flush=True)
+        sys.stdin.readline()
         try:
-            with RwsClient(server.base_url) as rws:
+            controller.run(duration_s + 1.0, until_program_end=False)
+        finally:
+            server.stop()
+            controller.shutdown()
+    print(json.dumps({"wall": totals.wall, "cpu": totals.cpu}), flush=True)
+
+
+def _start_controller(sensor_port: int, duration_s: float) -> tuple[subprocess.Popen, str]:
+    cmd = [sys.executable, __file__, "--controller-process", str(sensor_port), str(duration_s)]
+    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    line = proc.stdout.readline().split()
+    if len(line) != 2 or line[0] != "ready":
+        proc.kill()
+        raise SystemExit(f"the controller process did not start: {line!r}")
+    return proc, line[1]
+
+
+def run(duration_s: float, seed: int) -> dict[str, Any]:
+    totals = Totals()
+    _patch(
+        totals,
+        egm_bridge.sensor_endpoint,
+        ("decode_robot_feedback", "encode_sensor_command"),
+        "codec_sensor",
+    )
+    operator = SimulatedOperator(parse_stroke_script(SCRIPT.format(seed=seed)))
+    ticks = round(duration_s / EGM_TICK_S)
+    with SensorEndpoint("127.0.0.1", 0) as sensor:
+        proc, url = _start_controller(sensor.address[1], duration_s)
+        try:
+            with RwsClient(url) as rws:
                 session = OnlineSession(
                     operator,
                     RecordingMeta(wobj=SCENE_WOBJ, source="benchmarks/teach.py", seed=seed),
@@ -169,43 +203,57 @@ def run(duration_s: float, seed: int) -> dict[str, Any]:
                     program=RwsProgramLink(rws),
                 )
                 step = totals.timed("application", session.step)
+                step(0.0, None)  # the session's start: program variables over RWS
+                assert proc.stdin is not None
+                proc.stdin.write("go\n")
+                proc.stdin.flush()
+                feedback = sensor.receive(10.0)
+                if feedback is None:
+                    raise SystemExit("the virtual controller sent no feedback")
+                t0_s = feedback.tm_ms / 1000.0
                 start, start_cpu = time.perf_counter(), time.thread_time()
-                for tick in range(ticks):
-                    command = step(tick * EGM_TICK_S, sensor.receive(0.0))
+                answered = 0
+                while feedback is not None and feedback.tm_ms / 1000.0 - t0_s < duration_s:
+                    command = step(feedback.tm_ms / 1000.0, feedback)
                     if command is not None:
                         sensor.send(command)
-                    controller_tick()
+                        answered += 1
+                    feedback = sensor.receive(2.0, SENSOR_SPIN_S)
                 wall = time.perf_counter() - start
                 cpu = time.thread_time() - start_cpu
                 result = session.finish(sensor)
         finally:
-            server.stop()
-            controller.shutdown()
-    summary = result.summary()
+            out, _ = proc.communicate(timeout=120)
+    if answered < ticks - 1:
+        raise SystemExit(f"the session answered {answered} of {ticks} ticks: the run broke off")
+    child = json.loads(out.strip().splitlines()[-1])
+    wall_s = {**child["wall"], **totals.wall}
+    cpu_s = {**child["cpu"], **totals.cpu}
+    for table in (wall_s, cpu_s):
+        table["codec"] = table.get("codec_controller", 0.0) + table.get("codec_sensor", 0.0)
     split = ("codec", "ik", "physics", "paint", "application")
-    for table in (totals.wall, totals.cpu):
-        table["codec"] = table["codec_controller"] + table["codec_sensor"]
-    cpu_us = {key: value / ticks * 1e6 for key, value in totals.cpu.items()}
-    # The controller's tick contains ik, physics, paint and its side of the codec.
-    controller_other_us = cpu_us["controller"] - sum(
-        cpu_us[key] for key in ("ik", "physics", "paint", "codec_controller")
+    cpu_us = {key: value / ticks * 1e6 for key, value in cpu_s.items()}
+    controller_us = cpu_us["controller"]
+    sensor_us = cpu / ticks * 1e6
+    controller_other_us = controller_us - sum(
+        cpu_us.get(key, 0.0) for key in ("ik", "physics", "paint", "codec_controller")
     )
-    total_cpu_us = cpu / ticks * 1e6
-    loop_other_us = (
-        total_cpu_us - cpu_us["controller"] - cpu_us["application"] - cpu_us["codec_sensor"]
-    )
+    summary = result.summary()
     return {
         "online_rt_factor": round(duration_s / wall, 2),
         "ratio_vs_real_time": round(duration_s / wall, 2),
         "target_rt_factor": TARGET_RT_FACTOR,
-        "tick_us": {key: round(totals.wall[key] / ticks * 1e6, 1) for key in split},
+        "tick_us": {key: round(wall_s.get(key, 0.0) / ticks * 1e6, 1) for key in split},
         "tick_total_us": round(wall / ticks * 1e6, 1),
-        "cpu_rt_factor": round(duration_s / cpu, 2),
+        "cpu_rt_factor": round(duration_s / (max(controller_us, sensor_us) * ticks * 1e-6), 2),
         "tick_cpu_us": {
-            **{key: round(cpu_us[key], 1) for key in split},
+            **{key: round(cpu_us.get(key, 0.0), 1) for key in split},
             "controller_other": round(controller_other_us, 1),
-            "loop_other": round(loop_other_us, 1),
-            "total": round(total_cpu_us, 1),
+            "controller_total": round(controller_us, 1),
+            "sensor_other": round(
+                sensor_us - cpu_us["application"] - cpu_us.get("codec_sensor", 0.0), 1
+            ),
+            "sensor_total": round(sensor_us, 1),
         },
         "simulated_s": duration_s,
         "recorded_samples": summary["samples"],
@@ -215,6 +263,9 @@ def run(duration_s: float, seed: int) -> dict[str, Any]:
 
 
 def main() -> int:
+    if len(sys.argv) > 1 and sys.argv[1] == "--controller-process":
+        controller_process(int(sys.argv[2]), float(sys.argv[3]))
+        return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--duration-s", type=float, default=60.0)

@@ -134,13 +134,14 @@ class RobotEndpoint(UdpEndpoint):
                 newest = command
         return newest
 
-    def wait_readable(self, timeout_s: float) -> bool:
+    def wait_readable(self, timeout_s: float, spin_s: float = 0.0) -> bool:
         """Block until a datagram is queued or ``timeout_s`` [s] passed; True when one is.
 
         Nothing is read: a lockstep controller waits for the sensor's reply with this while
         other threads (its RWS server) may use the controller, then reads the socket.
+        ``spin_s`` [s]: poll that long before sleeping (:func:`egm_bridge.udp.wait_readable`).
         """
-        return wait_readable(self._sock, timeout_s)
+        return wait_readable(self._sock, timeout_s, spin_s)
 
     def wait_command(self, timeout_s: float) -> SensorCommand | None:
         """Block until at least one new valid command arrived, then drain and return the newest.

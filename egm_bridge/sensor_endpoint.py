@@ -131,11 +131,13 @@ class SensorEndpoint(UdpEndpoint):
             reply_latency_p99_s=self._latencies.percentile(99.0),
         )
 
-    def receive(self, timeout_s: float = 0.0) -> RobotFeedback | None:
+    def receive(self, timeout_s: float = 0.0, spin_s: float = 0.0) -> RobotFeedback | None:
         """Wait for feedback, drain the queue and return the newest valid message.
 
         Args:
             timeout_s: Longest wait for a valid message [s]; 0 only drains what is queued.
+            spin_s: Poll without sleeping for up to this long before blocking [s] (a lockstep
+                loop: see :func:`egm_bridge.udp.wait_readable`).
 
         Returns:
             The newest valid feedback, or None when none arrived within ``timeout_s``.
@@ -146,7 +148,7 @@ class SensorEndpoint(UdpEndpoint):
             if feedback is not None:
                 return feedback
             remaining = deadline - time.monotonic()
-            if remaining <= 0.0 or not wait_readable(self._sock, remaining):
+            if remaining <= 0.0 or not wait_readable(self._sock, remaining, spin_s):
                 return self._drain()
 
     def send(self, command: SensorCommand) -> int:

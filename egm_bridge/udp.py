@@ -2,6 +2,7 @@
 
 import select
 import socket
+import time
 from collections.abc import Iterator
 
 from egm_bridge.exceptions import EgmAddressError
@@ -80,8 +81,26 @@ def bound_address(sock: socket.socket) -> Address:
     return (str(host), int(port))
 
 
-def wait_readable(sock: socket.socket, timeout_s: float) -> bool:
-    """Wait until ``sock`` has a datagram or ``timeout_s`` [s] passed; True when readable."""
+def wait_readable(sock: socket.socket, timeout_s: float, spin_s: float = 0.0) -> bool:
+    """Wait until ``sock`` has a datagram or ``timeout_s`` [s] passed; True when readable.
+
+    ``spin_s`` [s]: first poll without sleeping for up to that long (at most ``timeout_s``),
+    then block. A lockstep peer answers within a fraction of a millisecond; polling spares
+    the wake-up of a sleeping process, which costs both ends tens of microseconds on a
+    virtual machine, for a bounded amount of busy CPU.
+    """
+    timeout_s = max(0.0, timeout_s)
+    if spin_s > 0.0:
+        start = time.perf_counter()
+        end = start + min(spin_s, timeout_s)
+        while True:
+            readable, _, _ = select.select([sock], [], [], 0.0)
+            if readable:
+                return True
+            now = time.perf_counter()
+            if now >= end:
+                break
+        timeout_s -= now - start
     readable, _, _ = select.select([sock], [], [], max(0.0, timeout_s))
     return bool(readable)
 

@@ -95,6 +95,9 @@ MODULE EGM
       poseSensorFrame, EGM_FRAME_WOBJ \X:=egmMinMaxLin \Y:=egmMinMaxLin \Z:=egmMinMaxLin
       \RX:=egmMinMaxRot \RY:=egmMinMaxRot \RZ:=egmMinMaxRot \LpFilter:=6 \SampleRate:=4
       \MaxPosDeviation:=1000 \MaxSpeedDeviation:=50;
+    ! Stream the robot's pose from the start of a teaching mode, so the PC sees it before
+    ! it takes control (and a lockstep twin ticks with the PC from the first cycle).
+    EGMStreamStart egmID1 \SampleRate:=4;
   ENDPROC
 
   PROC EGMRun()
@@ -121,6 +124,7 @@ MODULE EGM
     IDelete iDpad;
     IDelete iMenu;
     StopEGM;
+    EGMStreamStop egmID1;
     nActiveBrush := 0;
     bEgmRequest := FALSE;
     nSessionState := 0;

@@ -119,6 +119,8 @@ class ControllerConfig:
         servo: joint limits, accelerations, safe zone.
         lockstep: True = simulated time, each tick waits for the sensor's reply.
         lockstep_reply_timeout_s: how long a lockstep tick waits for the reply [s].
+        lockstep_spin_s: how long of that wait it polls before sleeping [s] (0 = sleep at
+            once): a sensor in another process answers sooner than waking up takes.
         brush_lag_s: set-point lag of the paint gun after a brush switch [s].
         scene: scene file under ``assets/irb52`` (``scene.xml`` = flat panel).
         seed: seed of every random draw of the controller.
@@ -132,6 +134,7 @@ class ControllerConfig:
     servo: ServoConfig = field(default_factory=ServoConfig)
     lockstep: bool = True
     lockstep_reply_timeout_s: float = 0.1
+    lockstep_spin_s: float = 0.0005
     brush_lag_s: float = 0.05
     scene: str = "scene.xml"
     seed: int = 0
@@ -140,6 +143,7 @@ class ControllerConfig:
     def __post_init__(self) -> None:
         _check_range("realtime_priority", self.realtime_priority, 0, 99)
         _check_range("lockstep_reply_timeout_s", self.lockstep_reply_timeout_s, 0.0, 60.0)
+        _check_range("lockstep_spin_s", self.lockstep_spin_s, 0.0, 0.01)
         _check_range("brush_lag_s", self.brush_lag_s, 0.0, 10.0)
 
 

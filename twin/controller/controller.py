@@ -463,7 +463,9 @@ class VirtualController:
         """
         if self._awaits_reply():
             assert self.link is not None
-            self.link.wait_readable(self.config.lockstep_reply_timeout_s)
+            self.link.wait_readable(
+                self.config.lockstep_reply_timeout_s, self.config.lockstep_spin_s
+            )
         with self._lock:
             self._tick_locked()
         self.clock.wait_next_tick()
@@ -610,12 +612,14 @@ class VirtualController:
         """
         assert self.link is not None
         datagrams = self.link.receive_datagrams()
+        reply_due = self._fed_back_last_tick
         self._fed_back_last_tick = self.egm.streaming()
         if self._fed_back_last_tick:
             self.link.send(self._feedback(t))
         command = self.link.newest_command(datagrams) if datagrams else None
         if command is None:
-            self._silent_ticks += 1
+            if reply_due:  # silence counts only where a reply was due
+                self._silent_ticks += 1
             return
         self._silent_ticks = 0
         fault = self.egm.apply_command(command, t, self.q_planned)

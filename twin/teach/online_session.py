@@ -283,7 +283,15 @@ class OnlineSession:
             self._supervise(feedback)
         if not self.finished:
             self._buttons(pressed, buttons.trigger, feedback)
-        if self._want_control and self._take is None and feedback is not None and tip is not None:
+        # Control is taken when the controller reports guidance running (the program streams
+        # feedback before it starts EGM): the calibration is of that instant.
+        if (
+            self._want_control
+            and self._take is None
+            and feedback is not None
+            and feedback.mci_state is MciState.RUNNING
+            and tip is not None
+        ):
             robot = self._wobj_tcp(feedback.pose)
             self._take = TakeControl(Pose(*tip), robot)
             self._set_reference(robot)
