@@ -122,11 +122,6 @@ _STATEMENT_ENDERS = frozenset(
 )
 
 
-def _position(path: str, token: Token) -> ast.Position:
-    """``Position(path, line, col)`` built without NamedTuple's Python-level ``__new__`` (speed)."""
-    return tuple.__new__(ast.Position, (path, token.line, token.col))
-
-
 def describe(token: Token) -> str:
     """Human description of a token for error messages (``identifier 'foo'``)."""
     if token.kind == EOF:
@@ -153,8 +148,8 @@ class Parser:
         return self.tokens[j] if j < len(self.tokens) else self.tokens[-1]
 
     def pos(self, token: Token) -> ast.Position:
-        """Position of ``token`` in this file."""
-        return _position(self.path, token)
+        """Position of ``token`` in this file (without NamedTuple's Python-level ``__new__``)."""
+        return tuple.__new__(ast.Position, (self.path, token.line, token.col))
 
     def error(self, token: Token, expected: str) -> RapidSyntaxError:
         """A syntax error at ``token``: ``expected X, found Y``."""
