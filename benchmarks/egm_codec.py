@@ -16,15 +16,24 @@ answers each feedback with a joint command), over loopback UDP.
 quaternion, what pose guidance sends). ``codec_cpu_us_per_cycle`` is ``codec_us_per_cycle`` in
 CPU time. CPU time is the figure to compare on a shared machine: other load inflates wall time.
 
+``in_loop_cpu_us`` (only with ``--in-loop-s S``): the controller side's two calls where the
+virtual controller makes them, in an ``S`` s lockstep pose-guidance session of
+``benchmarks/controller.py`` (sensor in a second process): thread CPU time per call [us],
+including about 0.4 us of the timer itself. Caches are colder there than in the loops above.
+
 Baseline: the 4 ms EGM cycle. ``headroom_vs_4ms`` = 4000 us / ``codec_us_per_cycle`` (how many
 times the codec work fits in one cycle). Target: ``codec_us_per_cycle`` <= 20 (exit 1 if not).
 
-Usage: ``python benchmarks/egm_codec.py [--json] [--cycles N] [--repeats R] [--round-trips M]``.
-``--json`` prints one object with ``codec_us_per_cycle``, ``loopback_rtt_us``,
-``headroom_vs_4ms``, ``codec_cpu_us_per_cycle``, ``cpu_us`` and ``wall_us``.
+Usage: ``python benchmarks/egm_codec.py [--json] [--cycles N] [--repeats R] [--round-trips M]
+[--in-loop-s S]``. ``--json`` prints one object with ``codec_us_per_cycle``, ``loopback_rtt_us``,
+``headroom_vs_4ms``, ``codec_cpu_us_per_cycle``, ``cpu_us``, ``wall_us`` (and
+``in_loop_cpu_us``).
 """
 
 import argparse
+import collections
+import functools
+import importlib.util
 import json
 import multiprocessing
 import statistics
@@ -32,8 +41,10 @@ import sys
 import time
 from collections.abc import Callable
 from multiprocessing.connection import Connection
+from pathlib import Path
 from typing import Any
 
+import egm_bridge.robot_endpoint
 from egm_bridge import (
     CartesianPose,
     MciState,
@@ -162,6 +173,42 @@ def loopback_rtt_us(round_trips: int) -> float:
             echo.terminate()
 
 
+def in_loop_cpu_us(seconds: float) -> dict[str, float]:
+    """The controller's codec calls in a lockstep pose-guidance session [us CPU per call]."""
+    spec = importlib.util.spec_from_file_location(
+        "controller_benchmark", Path(__file__).with_name("controller.py")
+    )
+    assert spec is not None and spec.loader is not None
+    controller_benchmark = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(controller_benchmark)
+    module = egm_bridge.robot_endpoint
+    names = ("encode_robot_feedback", "decode_sensor_command")
+    originals = {name: getattr(module, name) for name in names}
+    cpu_s: collections.Counter[str] = collections.Counter()
+    calls: collections.Counter[str] = collections.Counter()
+
+    def timed(name: str, func: Callable[..., Any]) -> Callable[..., Any]:
+        @functools.wraps(func)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            start = time.thread_time()
+            try:
+                return func(*args, **kwargs)
+            finally:
+                cpu_s[name] += time.thread_time() - start
+                calls[name] += 1
+
+        return wrapper
+
+    for name, func in originals.items():
+        setattr(module, name, timed(name, func))
+    try:
+        controller_benchmark.lockstep_egm(seconds)
+    finally:
+        for name, func in originals.items():
+            setattr(module, name, func)
+    return {name: round(cpu_s[name] / max(1, calls[name]) * 1e6, 2) for name in names}
+
+
 def format_table(cpu_us: dict[str, float], wall_us: dict[str, float]) -> str:
     """The per-function figures as a text table [us per call]."""
     lines = [f"{'function':28s} {'CPU us':>8s} {'wall us':>8s}"]
@@ -175,6 +222,9 @@ def main() -> int:
     parser.add_argument("--cycles", type=int, default=2_000, help="codec cycles per repeat")
     parser.add_argument("--repeats", type=int, default=25, help="codec repeats")
     parser.add_argument("--round-trips", type=int, default=2_000, help="loopback round trips")
+    parser.add_argument(
+        "--in-loop-s", type=float, default=0.0, help="lockstep session to time the calls in [s]"
+    )
     args = parser.parse_args()
     codec_us = codec_us_per_cycle(args.cycles, args.repeats, time.perf_counter)
     codec_cpu_us = codec_us_per_cycle(args.cycles, args.repeats, time.thread_time)
@@ -189,6 +239,8 @@ def main() -> int:
         "cpu_us": cpu_us,
         "wall_us": wall_us,
     }
+    if args.in_loop_s > 0.0:
+        figures["in_loop_cpu_us"] = in_loop_cpu_us(args.in_loop_s)
     if args.json:
         print(json.dumps(figures))
     else:
@@ -197,6 +249,8 @@ def main() -> int:
         print(f"loopback RTT      {rtt_us:8.1f} us  ({rtt_us / CYCLE_US:.1%} of the 4 ms cycle)")
         print(f"headroom vs 4 ms  {CYCLE_US / codec_us:8.1f} x  (4000 us / codec per cycle)")
         print(format_table(cpu_us, wall_us))
+        for name, value in figures.get("in_loop_cpu_us", {}).items():
+            print(f"in the controller loop: {name} {value:.2f} us CPU per call")
     return 0 if codec_us <= TARGET_CODEC_US else 1
 
 
