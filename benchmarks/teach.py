@@ -62,6 +62,7 @@ from twin.teach import (  # noqa: E402
 from twin.teach.checkers import make_checker  # noqa: E402
 
 TARGET_RT_FACTOR = 25.0
+EGM_TICK_MS = EGM_TICK_S * 1000.0
 # The sensor polls this long for the next feedback before sleeping, as the lockstep controller
 # does for the reply (ControllerConfig.lockstep_spin_s): waking a sleeping process costs more.
 SENSOR_SPIN_S = 0.0005
@@ -210,11 +211,18 @@ def run(duration_s: float, seed: int) -> dict[str, Any]:
                 feedback = sensor.receive(10.0)
                 if feedback is None:
                     raise SystemExit("the virtual controller sent no feedback")
-                t0_s = feedback.tm_ms / 1000.0
+                first_tick = last_tick = round(feedback.tm_ms / EGM_TICK_MS)
                 start, start_cpu = time.perf_counter(), time.thread_time()
                 answered = 0
-                while feedback is not None and feedback.tm_ms / 1000.0 - t0_s < duration_s:
-                    command = step(feedback.tm_ms / 1000.0, feedback)
+                while feedback is not None:
+                    tick = round(feedback.tm_ms / EGM_TICK_MS)
+                    if tick - first_tick >= ticks:
+                        break
+                    if tick != last_tick + (answered > 0):
+                        raise SystemExit(f"feedback of tick {tick} after tick {last_tick}")
+                    last_tick = tick
+                    # The answer is for the controller's next cycle (as in one process).
+                    command = step((tick + 1) * EGM_TICK_S, feedback)
                     if command is not None:
                         sensor.send(command)
                         answered += 1
@@ -224,7 +232,7 @@ def run(duration_s: float, seed: int) -> dict[str, Any]:
                 result = session.finish(sensor)
         finally:
             out, _ = proc.communicate(timeout=120)
-    if answered < ticks - 1:
+    if answered < ticks:
         raise SystemExit(f"the session answered {answered} of {ticks} ticks: the run broke off")
     child = json.loads(out.strip().splitlines()[-1])
     wall_s = {**child["wall"], **totals.wall}

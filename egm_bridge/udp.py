@@ -1,5 +1,6 @@
 """Small UDP helpers shared by the EGM endpoints and the fault proxy (IPv4, non-blocking)."""
 
+import os
 import select
 import socket
 import time
@@ -100,6 +101,7 @@ def wait_readable(sock: socket.socket, timeout_s: float, spin_s: float = 0.0) ->
             now = time.perf_counter()
             if now >= end:
                 break
+            os.sched_yield()  # stay runnable, but let whatever else waits for this core run
         timeout_s -= now - start
     readable, _, _ = select.select([sock], [], [], max(0.0, timeout_s))
     return bool(readable)

@@ -436,3 +436,64 @@ def test_one_pose_maps_like_many():
         one = pose_map.apply(Pose(tuple(pos[i].tolist()), tuple(quat[i].tolist())))
         np.testing.assert_allclose(one.pos_mm, many_pos[i], atol=1e-9)
         np.testing.assert_allclose(one.quat, many_quat[i], atol=1e-12)
+
+
+def _drive_program_threaded(tmp_path, script: str, ticks: int) -> tuple[object, list[int]]:
+    """The session of ``_drive_program`` with the controller ticking in its own thread.
+
+    The session answers each feedback for the controller's next cycle, at the tick after the
+    one its ``tm`` names (the controller's clock, as the single-thread loop does); returns the
+    result and the ``tm`` of every feedback seen.
+    """
+    from egm_bridge import RwsClient
+    from twin.controller.rws import ControllerBackend, RwsConfig, RwsServer
+    from twin.teach.program_link import RwsProgramLink
+
+    operator = SimulatedOperator(
+        parse_stroke_script(script_text(script, start="[0, 0, 0]", extra=QUIET))
+    )
+    controller, sensor = lockstep_controller("online-teaching")
+    server = RwsServer(ControllerBackend(controller), RwsConfig(file_root=tmp_path))
+    server.start()
+    seen: list[int] = []
+    try:
+        with RwsClient(server.base_url) as rws:
+            session = OnlineSession(
+                operator,
+                RecordingMeta(wobj=SCENE_WOBJ, source="test"),
+                EgmFrames.teaching(SCENE_WOBJ),
+                checker=make_checker("kinematic", SCENE_WOBJ),
+                config=OnlineConfig(brush=3),
+                program=RwsProgramLink(rws),
+            )
+            session.step(0.0, None)  # the session's start (program variables) before tick 0
+            controller.serve(ticks * 0.004 + 1.0)  # lockstep, in its own thread
+            feedback = sensor.receive(10.0)
+            while feedback is not None and feedback.tm_ms < ticks * 4 and not session.finished:
+                seen.append(feedback.tm_ms)
+                command = session.step((round(feedback.tm_ms / 4) + 1) * 0.004, feedback)
+                if command is not None:
+                    sensor.send(command)
+                feedback = sensor.receive(5.0)
+            result = session.finish()
+    finally:
+        server.stop()
+        controller.shutdown()
+        sensor.close()
+    return result, seen
+
+
+def test_a_controller_in_its_own_thread_records_what_the_in_thread_loop_records(tmp_path):
+    """Lockstep across threads: the reply wait frees the controller for the RWS button presses
+    the session makes before it answers, so the run equals the single-thread loop's."""
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    alone, _ = _drive_program(tmp_path / "a", ARM + FOLLOW, 1300)
+    threaded, seen = _drive_program_threaded(tmp_path / "b", ARM + FOLLOW, 1300)
+    assert np.all(np.diff(seen) == 4), "every feedback from the first on is answered in turn"
+    assert [e.kind for e in threaded.events] == [e.kind for e in alone.events]
+    a, b = alone.recording, threaded.recording
+    assert a.pos_mm.shape == b.pos_mm.shape and a.pos_mm.shape[0] > 100
+    np.testing.assert_array_equal(b.t_s, a.t_s)
+    np.testing.assert_array_equal(b.pos_mm, a.pos_mm)
+    np.testing.assert_array_equal(b.brush, a.brush)
