@@ -236,7 +236,7 @@ class _Layout:
 
     Args:
         items: ``(constant bytes, item)`` pairs; an item is the ``struct`` code of a value
-            (``"d"``, ``"B"``), ``"<n>x"`` for ``n`` skipped bytes, or ``""`` for nothing.
+            (``"d"``, ``"B"``) or ``"<n>x"`` for ``n`` skipped bytes.
     """
 
     def __init__(self, items: Sequence[tuple[bytes, str]]) -> None:
@@ -301,7 +301,8 @@ def _sensor_layout(header_bytes: int, planned_bytes: int) -> _Layout | None:
 @functools.lru_cache(maxsize=64)
 def _robot_layout(header_bytes: int, clock_bytes: int) -> _Layout | None:
     """EgmRobot: header; feedBack and planned (joints, quaternion pose, time); the states."""
-    if header_bytes >= 0x80 or clock_bytes >= 0x80:
+    # A clock has 4 bytes or more (two tags, two varints): the parts' lengths take 2 bytes.
+    if header_bytes >= 0x80 or not 4 <= clock_bytes < 0x80:
         return None
     header = [(b"\x0a" + bytes((header_bytes,)), f"{header_bytes}x")]
     clock = [(b"\x22" + bytes((clock_bytes,)), f"{clock_bytes}x")]
