@@ -140,8 +140,9 @@ NUM_AGGREGATE = "num_aggregate"
 
 # The spelling of a number (RAPID num literal): 12, 1.5, .5, 1., 9E9, 9E+09.
 NUMBER_PATTERN = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
-# The same spelling with possessive quantifiers (the same strings; no backtracking, for speed).
-_NUMBER_POSSESSIVE = r"(?>\d++(?:\.\d*+)?+|\.\d++)(?:[eE][+-]?\d++)?+"
+# The same spelling with possessive quantifiers (no backtracking, for speed) and ASCII digits
+# only (``\d`` also matches other Unicode digits; a number with one is left to the plain tokens).
+_NUMBER_POSSESSIVE = r"(?>[0-9]++(?:\.[0-9]*+)?+|\.[0-9]++)(?:[eE][+-]?[0-9]++)?+"
 _SIGNED_NUM = rf"(?:-[ ]*+)?+{_NUMBER_POSSESSIVE}"
 _FLAT_NUM_AGGREGATE = rf"\[[ ]*+(?:{_SIGNED_NUM}[ ]*+(?:,[ ]*+{_SIGNED_NUM}[ ]*+)*+)?+\]"
 _ITEM = rf"(?:{_FLAT_NUM_AGGREGATE}|{_SIGNED_NUM})"
@@ -267,6 +268,8 @@ def _scan(text: str, path: str, keep_comments: bool, line_token_re: re.Pattern[s
             elif kind == _COMMENT:
                 if keep_comments:
                     append(new(Token, (COMMENT, token_text[1:], line, col, token_text)))
+            elif token_text[0].isdecimal():  # a number that starts with a non-ASCII digit
+                append(new(Token, (NUM, token_text, line, col, token_text)))
             else:
                 raise _bad_character(path, line, col, token_text)
             col += len(token_text)

@@ -261,12 +261,20 @@ def _outcome(parse, text: str) -> object:
 
 
 @settings(max_examples=400, derandomize=True, deadline=None)
-@given(st.text(alphabet="[[]],,,--+ 12.5eE\t;xa", max_size=24))
+@given(st.text(alphabet="[[]],,,--+ 12.5eE\t;xa\u0663", max_size=24))
 def test_fuzzed_aggregates_parse_and_fail_the_same_both_ways(body):
     text = f"MODULE M\n  CONST num a{{3}} := [{body};\n  VAR num b := [1,{body}];\nENDMODULE\n"
     fast = _outcome(lambda t: rapid.parse_module(t, "f.mod"), text)
     plain = _outcome(lambda t: rapid.parse_tokens(tokenize(t, "f.mod"), "f.mod"), text)
     assert fast == plain
+
+
+@pytest.mark.parametrize("body", ["[\u0663]", "[1, \u0663.5]", "[.\u0663]", "\u0663e\u0663"])
+def test_numbers_with_non_ascii_digits_are_plain_tokens(body):
+    # \d in the number pattern matches any Unicode decimal digit (float() reads them too).
+    text = f"MODULE M\n  CONST num a{{2}} := {body};\nENDMODULE\n"
+    assert NUM_AGGREGATE not in [t.kind for t in tokenize_for_parser(text, "u.mod")]
+    assert rapid.parse_module(text, "u.mod") == rapid.parse_tokens(tokenize(text, "u.mod"), "u.mod")
 
 
 def test_parse_module_restores_the_garbage_collector_state():
