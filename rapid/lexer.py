@@ -3,6 +3,11 @@
 Reserved words are case-insensitive; their token value is upper case and ``text`` keeps the
 spelling of the source (lint checks it). Comments (``!`` to end of line) are kept as tokens so
 lint can see them; the parser skips them.
+
+Speed: each line is split by one ``findall`` of a master pattern into (blanks, token) pairs and
+the first character of a token gives its kind. For the parser, :func:`tokenize_for_parser` also
+reads a whole aggregate of numbers (a robtarget literal: most of a paint program) as one
+``num_aggregate`` token. The cyclic garbage collector is paused while the list is built.
 """
 
 import re
@@ -120,9 +125,11 @@ class Token(NamedTuple):
     """One token.
 
     Attributes:
-        kind: one of ``ident``, ``keyword``, ``num``, ``string``, ``op``, ``comment``, ``eof``.
+        kind: one of ``ident``, ``keyword``, ``num``, ``string``, ``op``, ``comment``, ``eof``
+            (and ``num_aggregate`` from :func:`tokenize_for_parser` only).
         value: identifier as written, keyword in upper case, number text, string contents
-            (escapes resolved), operator text, or comment text after ``!``.
+            (escapes resolved), operator text, comment text after ``!``, or the aggregate's
+            source text.
         line: 1-based line of the first character.
         col: 1-based column of the first character.
         text: the exact source text of the token.

@@ -23,6 +23,12 @@ Grammar (upper case = reserved word; ``[]`` optional, ``{}`` repeated)::
                | ident "(" [args] ")" | ident {"{" expr {"," expr} "}" | "." ident}
 
 ``NOT`` binds tighter than ``AND`` here (so ``a AND NOT b`` parses), a documented choice.
+
+Speed (the trees and messages are those of the plain grammar above; the fast paths are checked
+against it by ``tests/rapid/test_rapid_parser_fast_paths.py``): :func:`parse_module` reads each
+aggregate of numbers as one ``num_aggregate`` token and builds its nodes in one loop; an
+expression that is a lone literal or name skips the precedence chain; the most frequent nodes
+are made by slot-setting builders; the cyclic garbage collector is paused during the parse.
 """
 
 import dataclasses
