@@ -61,6 +61,17 @@ def first_violation(
             stop Cartesian motion, joint interpolation passes through them.
 
     """
+    one_tick = isinstance(q_rad, np.ndarray) and q_rad.shape == (6,)  # float checks only
+    if one_tick and _one_passes(
+        q_rad.tolist(),  # type: ignore[union-attr]
+        tcp_mm,
+        variant,
+        limits,
+        safe_min_mm,
+        safe_max_mm,
+        cartesian,
+    ):
+        return None
     q = np.atleast_2d(np.asarray(q_rad, dtype=np.float64))
     if q.shape[0] == 1 and _one_passes(
         q[0].tolist(), tcp_mm, variant, limits, safe_min_mm, safe_max_mm, cartesian
