@@ -4,6 +4,8 @@ Quaternions are ``(w, x, y, z)`` everywhere (ABB q1..q4, EGM u0..u3, MuJoCo, min
 Every function accepts arrays of shape ``(..., 4)`` / ``(..., 3, 3)`` and broadcasts.
 """
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -39,6 +41,26 @@ def quat_multiply(a: ArrayLike, b: ArrayLike) -> FloatArray:
         ),
         axis=-1,
     )
+
+
+def quat_product_floats(
+    product: tuple[float, ...], quat: tuple[float, ...] | list[float], positive_w: bool = False
+) -> tuple[float, float, float, float]:
+    """``product @ quat`` normalised, in float math (one quaternion; the per-tick path).
+
+    ``product`` is a 4x4 quaternion-product matrix as 16 floats row by row (``q -> a * q * b``
+    is linear in ``q``); ``positive_w`` flips the result into the ``w >= 0`` hemisphere.
+    """
+    p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, p30, p31, p32, p33 = product
+    w, x, y, z = quat
+    qw = p00 * w + p01 * x + p02 * y + p03 * z
+    qx = p10 * w + p11 * x + p12 * y + p13 * z
+    qy = p20 * w + p21 * x + p22 * y + p23 * z
+    qz = p30 * w + p31 * x + p32 * y + p33 * z
+    norm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    if positive_w and qw < 0:
+        norm = -norm
+    return (qw / norm, qx / norm, qy / norm, qz / norm)
 
 
 def quat_to_matrix(q: ArrayLike) -> FloatArray:

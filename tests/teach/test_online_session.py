@@ -1,5 +1,7 @@
 """Online sessions against a lockstep virtual controller over real UDP on loopback."""
 
+import contextlib
+
 import numpy as np
 import pytest
 
@@ -212,15 +214,11 @@ def test_controller_silence_in_control_ends_the_session_and_keeps_the_samples():
     assert len(result.recording) > 200
 
 
-def _drive_program(
-    tmp_path, script: str, ticks: int, mode: str = "online_continuous", at=None, after=None
-):
-    """Lockstep session with the robot-side Online Teaching program, buttons over real RWS.
-
-    ``at(tick, controller)`` is called before each tick (for checks mid-session),
-    ``after(result, controller, program)`` once the session ended. Returns the result and the
-    controller (shut down, its state still readable).
-    """
+@contextlib.contextmanager
+def _teaching_rig(tmp_path, script: str, **config):
+    """A lockstep controller running the Online Teaching program, its RWS server, and an
+    online session (buttons over real HTTP) of ``script``: yields (session, controller, sensor)
+    and stops them all."""
     from egm_bridge import RwsClient
     from twin.controller.rws import ControllerBackend, RwsConfig, RwsServer
     from twin.teach.program_link import RwsProgramLink
@@ -233,32 +231,48 @@ def _drive_program(
     server.start()
     try:
         with RwsClient(server.base_url) as rws:
-            session = OnlineSession(
-                operator,
-                RecordingMeta(wobj=SCENE_WOBJ, source="test"),
-                EgmFrames.teaching(SCENE_WOBJ),
-                checker=make_checker("kinematic", SCENE_WOBJ),
-                config=OnlineConfig(brush=3, mode=mode),
-                program=RwsProgramLink(rws),
+            yield (
+                OnlineSession(
+                    operator,
+                    RecordingMeta(wobj=SCENE_WOBJ, source="test"),
+                    EgmFrames.teaching(SCENE_WOBJ),
+                    checker=make_checker("kinematic", SCENE_WOBJ),
+                    config=OnlineConfig(**{"brush": 3, **config}),
+                    program=RwsProgramLink(rws),
+                ),
+                controller,
+                sensor,
             )
-            for tick in range(ticks):
-                command = session.step(tick * 0.004, sensor.receive(0.0))
-                if command is not None:
-                    sensor.send(command)
-                if at is not None:
-                    at(tick, controller)
-                if session.finished:
-                    break
-                controller.tick()
-            result = session.finish()
-            for _ in range(50):  # let the MenuButton TRAP end the mode
-                controller.tick()
-            if after is not None:
-                after(result, controller, session.program)
     finally:
         server.stop()
         controller.shutdown()
         sensor.close()
+
+
+def _drive_program(
+    tmp_path, script: str, ticks: int, mode: str = "online_continuous", at=None, after=None
+):
+    """Lockstep session with the robot-side Online Teaching program, buttons over real RWS.
+
+    ``at(tick, controller)`` is called before each tick (for checks mid-session),
+    ``after(result, controller, program)`` once the session ended. Returns the result and the
+    controller (shut down, its state still readable).
+    """
+    with _teaching_rig(tmp_path, script, mode=mode) as (session, controller, sensor):
+        for tick in range(ticks):
+            command = session.step(tick * 0.004, sensor.receive(0.0))
+            if command is not None:
+                sensor.send(command)
+            if at is not None:
+                at(tick, controller)
+            if session.finished:
+                break
+            controller.tick()
+        result = session.finish()
+        for _ in range(50):  # let the MenuButton TRAP end the mode
+            controller.tick()
+        if after is not None:
+            after(result, controller, session.program)
     return result, controller
 
 
@@ -445,41 +459,18 @@ def _drive_program_threaded(tmp_path, script: str, ticks: int) -> tuple[object, 
     one its ``tm`` names (the controller's clock, as the single-thread loop does); returns the
     result and the ``tm`` of every feedback seen.
     """
-    from egm_bridge import RwsClient
-    from twin.controller.rws import ControllerBackend, RwsConfig, RwsServer
-    from twin.teach.program_link import RwsProgramLink
-
-    operator = SimulatedOperator(
-        parse_stroke_script(script_text(script, start="[0, 0, 0]", extra=QUIET))
-    )
-    controller, sensor = lockstep_controller("online-teaching")
-    server = RwsServer(ControllerBackend(controller), RwsConfig(file_root=tmp_path))
-    server.start()
     seen: list[int] = []
-    try:
-        with RwsClient(server.base_url) as rws:
-            session = OnlineSession(
-                operator,
-                RecordingMeta(wobj=SCENE_WOBJ, source="test"),
-                EgmFrames.teaching(SCENE_WOBJ),
-                checker=make_checker("kinematic", SCENE_WOBJ),
-                config=OnlineConfig(brush=3),
-                program=RwsProgramLink(rws),
-            )
-            session.step(0.0, None)  # the session's start (program variables) before tick 0
-            controller.serve(ticks * 0.004 + 1.0)  # lockstep, in its own thread
-            feedback = sensor.receive(10.0)
-            while feedback is not None and feedback.tm_ms < ticks * 4 and not session.finished:
-                seen.append(feedback.tm_ms)
-                command = session.step((round(feedback.tm_ms / 4) + 1) * 0.004, feedback)
-                if command is not None:
-                    sensor.send(command)
-                feedback = sensor.receive(5.0)
-            result = session.finish()
-    finally:
-        server.stop()
-        controller.shutdown()
-        sensor.close()
+    with _teaching_rig(tmp_path, script) as (session, controller, sensor):
+        session.step(0.0, None)  # the session's start (program variables) before tick 0
+        controller.serve(ticks * 0.004 + 1.0)  # lockstep, in its own thread
+        feedback = sensor.receive(10.0)
+        while feedback is not None and feedback.tm_ms < ticks * 4 and not session.finished:
+            seen.append(feedback.tm_ms)
+            command = session.step((round(feedback.tm_ms / 4) + 1) * 0.004, feedback)
+            if command is not None:
+                sensor.send(command)
+            feedback = sensor.receive(5.0)
+        result = session.finish()
     return result, seen
 
 

@@ -12,6 +12,7 @@ from twin.rotations import (
     quat_from_euler_zyx_deg,
     quat_multiply,
     quat_normalize,
+    quat_product_floats,
     quat_rotate,
     quat_slerp,
     quat_to_euler_zyx_deg,
@@ -78,3 +79,15 @@ def test_unit_quaternion_rejects_with_name():
         unit_quaternion((1, 0, float("nan"), 0), "wobj")
     with pytest.raises(InvalidInputError, match="expected 4 numbers"):
         unit_quaternion((1, 0, 0), "q")
+
+
+def test_quat_product_floats_is_the_matrix_form_of_the_quaternion_product():
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        a, q = (quat_normalize(rng.normal(size=4)) for _ in range(2))
+        matrix = tuple(quat_multiply(a, np.eye(4)).T.ravel().tolist())  # q -> a * q
+        expected = quat_normalize(quat_multiply(a, q))
+        np.testing.assert_allclose(quat_product_floats(matrix, q.tolist()), expected, atol=1e-12)
+        flipped = np.array(quat_product_floats(matrix, q.tolist(), positive_w=True))
+        assert flipped[0] >= 0.0
+        np.testing.assert_allclose(flipped, expected if expected[0] >= 0 else -expected, atol=1e-12)

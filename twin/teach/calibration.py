@@ -13,7 +13,6 @@
 """
 
 import json
-import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -26,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from twin.exceptions import FileFormatError, InvalidInputError
 from twin.files import write_text_atomic
 from twin.pose import Pose
-from twin.rotations import matrix_to_quat, quat_conjugate, quat_multiply
+from twin.rotations import matrix_to_quat, quat_conjugate, quat_multiply, quat_product_floats
 from twin.teach.device_tip import DEFAULT_DEVICE_TIP
 from twin.teach.pose_map import PoseMap
 from twin.validation import finite_vector
@@ -112,18 +111,7 @@ class TakeControl:
         (t0x, t0y, t0z), (d0x, d0y, d0z) = self.tcp0.pos_mm, self.device0.pos_mm
         px, py, pz = device_pos_mm
         pos = (t0x + (px - d0x), t0y + (py - d0y), t0z + (pz - d0z))
-        (m00, m01, m02, m03), (m10, m11, m12, m13), (m20, m21, m22, m23), (m30, m31, m32, m33) = (
-            self._relative_rows
-        )
-        w, x, y, z = device_quat
-        qw = m00 * w + m01 * x + m02 * y + m03 * z
-        qx = m10 * w + m11 * x + m12 * y + m13 * z
-        qy = m20 * w + m21 * x + m22 * y + m23 * z
-        qz = m30 * w + m31 * x + m32 * y + m33 * z
-        norm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-        if qw < 0:
-            norm = -norm
-        return pos, (qw / norm, qx / norm, qy / norm, qz / norm)
+        return pos, quat_product_floats(self._relative_rows, device_quat, positive_w=True)
 
     @cached_property
     def _relative_product(self) -> NDArray[np.float64]:
@@ -132,9 +120,9 @@ class TakeControl:
         return quat_multiply(left, np.eye(4)).T
 
     @cached_property
-    def _relative_rows(self) -> tuple[tuple[float, ...], ...]:
-        """:attr:`_relative_product` as float rows for :meth:`tcp_target_floats`."""
-        return tuple(tuple(row) for row in self._relative_product.tolist())
+    def _relative_rows(self) -> tuple[float, ...]:
+        """:attr:`_relative_product` as 16 floats row by row for :meth:`tcp_target_floats`."""
+        return tuple(self._relative_product.ravel().tolist())
 
     def tcp_targets(
         self, device_pos_mm: ArrayLike, device_quat: ArrayLike

@@ -6,7 +6,6 @@ once with numpy (:meth:`PoseMap.apply_many`), one per tick in plain float math
 (:meth:`PoseMap.apply`, a few microseconds instead of tens).
 """
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -16,7 +15,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from twin.pose import Pose
 from twin.robot.single_pose import quat_rows
-from twin.rotations import quat_conjugate, quat_multiply, quat_rotate, quat_to_matrix
+from twin.rotations import (
+    quat_conjugate,
+    quat_multiply,
+    quat_product_floats,
+    quat_rotate,
+    quat_to_matrix,
+)
 
 
 @dataclass(frozen=True)
@@ -65,14 +70,7 @@ class PoseMap:
     ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
         """:meth:`apply` of a position [mm] and a quaternion given as floats (no Pose built)."""
         product, a, t, r = self._float_constants
-        p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, p30, p31, p32, p33 = product
-        w, x, y, z = quat
-        qw = p00 * w + p01 * x + p02 * y + p03 * z
-        qx = p10 * w + p11 * x + p12 * y + p13 * z
-        qy = p20 * w + p21 * x + p22 * y + p23 * z
-        qz = p30 * w + p31 * x + p32 * y + p33 * z
-        norm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-        quat_out = (qw / norm, qx / norm, qy / norm, qz / norm)
+        quat_out = quat_product_floats(product, quat)
         m = quat_rows(quat_out)
         px, py, pz = pos_mm
         rx, ry, rz = r

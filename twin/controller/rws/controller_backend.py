@@ -14,7 +14,6 @@ keeps a task with semantic errors: loading goes on, and start or resetpp says wh
 
 import threading
 
-from rapid import parse_module
 from rapid.ast import Module, key
 from rapid.exceptions import RapidError
 from twin.controller.controller import ControllerStateError, VirtualController
@@ -32,11 +31,11 @@ from twin.controller.rws.elog import elog_entry
 from twin.controller.rws.errors import (
     SYS_CTRL_E_EXEC_STATE,
     SYS_CTRL_E_MOD_AMBNAME,
-    SYS_CTRL_E_RAPID_SYNTAX_ERROR,
     RwsControllerError,
     RwsInvalidValueError,
     RwsNotFoundError,
     RwsStateError,
+    parse_loaded_module,
 )
 from twin.exceptions import InvalidInputError
 
@@ -126,12 +125,7 @@ class ControllerBackend:
         start from their declarations.
         """
         self._check_task(task)
-        try:
-            module = parse_module(source, path)
-        except RapidError as exc:
-            raise RwsControllerError(
-                f"loadmod {path}: {exc}", SYS_CTRL_E_RAPID_SYNTAX_ERROR
-            ) from exc
+        module = parse_loaded_module(source, path)
         controller = self._controller
         with self._lock:
             if controller.rapid_running():

@@ -3,8 +3,12 @@
 The codes are the ``_embedded.status.code`` values the server answers. RobotWare's own numeric
 codes for these cases are not documented in one place, so these are our choice (DESIGN §7 only
 requires an integer); each class names its code so clients can tell the cases apart.
+:func:`parse_loaded_module` turns a syntax error of a loaded module into one of them.
 """
 
+from rapid import parse_module
+from rapid.ast import Module
+from rapid.exceptions import RapidError
 from twin.exceptions import TwinError
 
 
@@ -85,3 +89,16 @@ class RwsControllerError(RwsRequestError):
         """``msg`` says what and where; ``rws_code`` is one of the ``SYS_CTRL_E_*`` above."""
         super().__init__(msg)
         self.rws_code = rws_code
+
+
+def parse_loaded_module(source: str, path: str) -> Module:
+    """Parse a module a client loads (``loadmod``) as RAPID.
+
+    Raises:
+        RwsControllerError: a syntax error (``SYS_CTRL_E_RAPID_SYNTAX_ERROR``; file:line:col).
+
+    """
+    try:
+        return parse_module(source, path)
+    except RapidError as exc:
+        raise RwsControllerError(f"loadmod {path}: {exc}", SYS_CTRL_E_RAPID_SYNTAX_ERROR) from exc

@@ -10,7 +10,7 @@ import threading
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from rapid import ast, parse_module
+from rapid import ast
 from rapid.exceptions import RapidError
 from rapid.literals import format_literal, parse_literal, value_from_expr
 from rapid.types import NONVALUE_TYPES, resolve_type
@@ -37,11 +37,11 @@ from twin.controller.rws.errors import (
     SYS_CTRL_E_EXEC_STATE,
     SYS_CTRL_E_MOD_AMBNAME,
     SYS_CTRL_E_RAPID_SEMANTIC_ERROR,
-    SYS_CTRL_E_RAPID_SYNTAX_ERROR,
     RwsControllerError,
     RwsInvalidValueError,
     RwsNotFoundError,
     RwsStateError,
+    parse_loaded_module,
 )
 from twin.controller.signals import SignalTable
 from twin.exceptions import InvalidInputError
@@ -179,12 +179,7 @@ class InMemoryBackend:
         names = {t.lower(): t for t in self._task_names}
         if task.lower() not in names:
             raise RwsNotFoundError(f"no RAPID task {task!r}")
-        try:
-            module = parse_module(source, path)
-        except RapidError as exc:
-            raise RwsControllerError(
-                f"loadmod {path}: {exc}", SYS_CTRL_E_RAPID_SYNTAX_ERROR
-            ) from exc
+        module = parse_loaded_module(source, path)
         task_name = names[task.lower()]
         try:
             specs = [_variable_spec(task_name, module.name, d) for d in module.data]
