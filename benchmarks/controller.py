@@ -5,7 +5,9 @@ pose-guidance session (program ``egm-pose``) in lockstep, the sensor in a second
 loopback UDP answering every feedback with the next point of a circle (target >= 25).
 
 ``program_rt_factor``: simulated seconds per wall second of a generated raster paint program of
-about 60 s on the flat panel, run in-process in lockstep, paint and score included (>= 200).
+about 60 s on the flat panel, run in-process in lockstep, paint and score included (>= 200):
+the median of 5 runs after a first one, which ``program_rt_factor_first_run`` reports (it also
+pays one-time costs: the physics worker's thread, FFT set-up).
 
 ``realtime_p99_ms``, ``realtime_max_ms``, ``realtime_missed_ticks``: tick periods over
 ``--realtime-s`` (60) s of ``egm-joint`` on the wall clock with the sensor process holding the
@@ -19,17 +21,23 @@ refuses it the thread runs with normal scheduling, and ``realtime_scheduler`` sa
 itself imposes (on a shared VM the tick thread can be held off for tens of ms whatever its
 priority), so the controller's share of the real-time figures can be read off.
 
-Baselines: the targets above; each figure is printed with its ratio to its target.
+Baselines: the targets above; each figure is printed with its ratio to its target. The script
+runs with ``OPENBLAS_NUM_THREADS=1`` unless the variable is set (see the import block).
 Usage: ``python benchmarks/controller.py [--json] [--egm-s S] [--realtime-s S] [--rt-priority N]``.
 """
 
 import argparse
 import json
 import math
+import os
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+# The runs' matrices are small; OpenBLAS's idle threads would spin on the core the physics
+# worker of a program run needs. Set before numpy loads OpenBLAS (an explicit value wins).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 
@@ -151,22 +159,31 @@ def raster_program(path: Path) -> None:
     path.write_text(module.text)
 
 
-def program_run(tmp: Path) -> tuple[float, float]:
-    """(simulated s per wall s, cycle time [s]) of the raster program, paint and score included.
+def program_run(tmp: Path, repeats: int = 5) -> tuple[float, float, float]:
+    """(median, first) simulated s per wall s of the raster program, and its cycle time [s].
 
-    The paint modules are imported before the clock starts (module import is not a run).
+    Paint and score included. The paint modules are imported before the clock starts (module
+    import is not a run); the first run also pays one-time costs (thread start, FFT set-up),
+    so it is reported apart and the figure is the median of ``repeats`` runs after it.
     """
+    import statistics
+
     import twin.paint.deposition  # noqa: F401
     from twin.controller import run_program_score
 
     path = tmp / "BenchPaint.mod"
     raster_program(path)
-    start = time.perf_counter()
-    run = run_program_score(path, part="flat_panel")
-    wall = time.perf_counter() - start
-    if not run.completed:
-        raise SystemExit(f"benchmark program did not complete: {run.error}")
-    return run.cycle_time_s / wall, run.cycle_time_s
+    factors = []
+    cycle_s = 0.0
+    for _ in range(repeats + 1):
+        start = time.perf_counter()
+        run = run_program_score(path, part="flat_panel")
+        wall = time.perf_counter() - start
+        if not run.completed:
+            raise SystemExit(f"benchmark program did not complete: {run.error}")
+        cycle_s = run.cycle_time_s
+        factors.append(cycle_s / wall)
+    return statistics.median(factors[1:]), factors[0], cycle_s
 
 
 def realtime(seconds: float, priority: int) -> dict[str, float | str]:
@@ -256,12 +273,13 @@ def main() -> int:
 
     lockstep = lockstep_egm(args.egm_s)
     with tempfile.TemporaryDirectory() as tmp:
-        program, program_s = program_run(Path(tmp))
+        program, program_first, program_s = program_run(Path(tmp))
     rt = realtime(args.realtime_s, args.rt_priority)
     platform = platform_jitter(args.platform_s, args.rt_priority)
     result = {
         "lockstep_egm_rt_factor": round(lockstep, 2),
         "program_rt_factor": round(program, 1),
+        "program_rt_factor_first_run": round(program_first, 1),
         "realtime_p99_ms": round(rt["realtime_p99_ms"], 3),
         "realtime_max_ms": round(rt["realtime_max_ms"], 3),
         "realtime_missed_ticks": int(rt["realtime_missed_ticks"]),

@@ -46,6 +46,7 @@ from twin.controller.event_log import (
 )
 from twin.controller.path_motion import MotionPlanError, MoveRequest, PathExecutor
 from twin.controller.physics import ArmPhysics
+from twin.controller.physics_pipeline import PhysicsPipeline
 from twin.controller.programs import program_files
 from twin.controller.rapid_instructions import build_handlers, tool_from_record, wobj_pose
 from twin.controller.rapid_runner import RapidRunner, RapidRuntimeError
@@ -67,7 +68,11 @@ HOME_DEG = (0.0, 0.0, 0.0, 0.0, 30.0, 0.0)
 _SILENT_TICKS_BEFORE_NO_WAIT = 25
 # Paint is deposited from the measured joints in batches of this many ticks (vectorised FK).
 _PAINT_BATCH_TICKS = 1000
+# With the physics stepping behind, paint is deposited in larger batches: each deposit waits
+# for the physics to catch up.
+_PAINT_BATCH_TICKS_BEHIND = 8192
 _SWITCH_INTERVAL_S = 0.0005
+_BEHIND_SWITCH_INTERVAL_S = 0.0001
 # Longest batch of programmed motion run without the per-tick machinery (lockstep).
 _BATCH_TICKS = 250
 
@@ -134,7 +139,7 @@ class VirtualController:
         q0 = deg_to_rad(home_deg)
         self.physics.reset(q0)
         self.q_planned = q0.copy()
-        self.q_measured = q0.copy()
+        self._q_measured = q0.copy()
         self.motors_on_flag = True
         self.speed_ratio = 100
         self.mci_state = MciState.STOPPED
@@ -173,6 +178,14 @@ class VirtualController:
         self.link: RobotEndpoint | None = (
             RobotEndpoint(address) if sensor_address is not None else None
         )
+        # Lockstep without an EGM link: nothing reads the measured joints tick by tick, so
+        # MuJoCo steps behind, in a worker thread, while RAPID runs and plans.
+        self._physics_behind: PhysicsPipeline | None = (
+            PhysicsPipeline(self.physics) if self.config.lockstep and self.link is None else None
+        )
+        self._paint_batch_ticks = (
+            _PAINT_BATCH_TICKS if self._physics_behind is None else _PAINT_BATCH_TICKS_BEHIND
+        )
         pos_m, quat = self.physics.site_pose("wobj")
         self.T_base_part = Pose(tuple(m_to_mm(pos_m).tolist()), tuple(quat.tolist()))  # type: ignore[arg-type]
         self.deposition = None
@@ -185,6 +198,25 @@ class VirtualController:
         self.runner: RapidRunner | None = None
         if program is not None:
             self.load_program(program)
+
+    @property
+    def q_measured(self) -> FloatArray:
+        """Measured joints of ROB_1 [rad] (waits for physics still stepping behind)."""
+        self._catch_up_physics()
+        return self._q_measured
+
+    def _catch_up_physics(self) -> None:
+        """Take the measured joints (and their paint samples) of the ticks stepped behind."""
+        if self._physics_behind is None or self._physics_behind.idle:
+            return
+        done = self._physics_behind.collect()
+        if done is None:
+            return
+        times, measured, brushes = done
+        self._q_measured = measured[-1]
+        if self.deposition is not None:
+            self._pack_paint_rows()
+            self._paint_chunks.append((times, measured, brushes))
 
     # ------------------------------------------------------------------ program control
 
@@ -513,12 +545,22 @@ class VirtualController:
             q_next = q_prev
         self.q_planned = q_next
         speed = (q_next - q_prev) / EGM_TICK_S
-        self.q_measured = self.physics.step_tick(q_next, speed)
-        self._update_gun(t + EGM_TICK_S)
+        if self._physics_behind is not None:
+            self._update_gun(t + EGM_TICK_S)
+            self._physics_behind.add(
+                q_next[None, :],
+                speed[None, :],
+                np.array([t + EGM_TICK_S]),
+                np.array([self.gun.brush], dtype=np.int64),
+            )
+        else:
+            self._q_measured = self.physics.step_tick(q_next, speed)
+            self._update_gun(t + EGM_TICK_S)
+            if self.deposition is not None:
+                self._paint_rows.append((t + EGM_TICK_S, self._q_measured, self.gun.brush))
         if self.deposition is not None:
-            self._paint_rows.append((t + EGM_TICK_S, self.q_measured, self.gun.brush))
             self._paint_ticks += 1
-            if self._paint_ticks >= _PAINT_BATCH_TICKS:
+            if self._paint_ticks >= self._paint_batch_ticks:
                 self._flush_paint()
 
     def _rapid_failed(self) -> None:
@@ -589,6 +631,7 @@ class VirtualController:
 
     def _flush_paint(self) -> None:
         """Deposit the buffered ticks: TCP from the measured joints, in the part's frame."""
+        self._catch_up_physics()
         self._pack_paint_rows()
         if not self._paint_chunks or self.deposition is None:
             return
@@ -651,18 +694,31 @@ class VirtualController:
     # ------------------------------------------------------------------ running
 
     def run(self, max_s: float, until_program_end: bool = True) -> None:
-        """Tick until ``max_s`` [s] of controller time pass (or the program ends)."""
+        """Tick until ``max_s`` [s] of controller time pass (or the program ends).
+
+        With the physics stepping behind (lockstep, no EGM link), the interpreter's thread
+        switch interval is lowered for the run, so the physics worker gets the interpreter
+        lock within 0.1 ms whenever MuJoCo returns (instead of 5 ms).
+        """
         end_ticks = None if math.isinf(max_s) else self.clock.ticks + round(max_s / EGM_TICK_S)
-        while (end_ticks is None or self.clock.ticks < end_ticks) and not self._stop_event.is_set():
-            if until_program_end and self.program_ended():
-                return
-            limit = (
-                _BATCH_TICKS
-                if end_ticks is None
-                else min(_BATCH_TICKS, end_ticks - self.clock.ticks)
-            )
-            if not self._fast_forward(limit):
-                self.tick()
+        switch_interval = sys.getswitchinterval()
+        if self._physics_behind is not None:
+            sys.setswitchinterval(min(switch_interval, _BEHIND_SWITCH_INTERVAL_S))
+        try:
+            while (
+                end_ticks is None or self.clock.ticks < end_ticks
+            ) and not self._stop_event.is_set():
+                if until_program_end and self.program_ended():
+                    return
+                limit = (
+                    _BATCH_TICKS
+                    if end_ticks is None
+                    else min(_BATCH_TICKS, end_ticks - self.clock.ticks)
+                )
+                if not self._fast_forward(limit):
+                    self.tick()
+        finally:
+            sys.setswitchinterval(switch_interval)
 
     def _fast_forward(self, max_ticks: int) -> int:
         """Lockstep only: run up to ``max_ticks`` ticks of programmed motion in one batch.
@@ -694,18 +750,22 @@ class VirtualController:
                 self.path.advance_head(EGM_TICK_S, n) if moving else np.tile(self.q_planned, (n, 1))
             )
             speeds = np.diff(refs, axis=0, prepend=self.q_planned[None, :]) / EGM_TICK_S
-            measured = self.physics.step_ticks(refs, speeds)
-            self.q_measured = measured[-1]
             self.q_planned = refs[-1]
             times = now + np.arange(1, n + 1) * EGM_TICK_S
             brushes = self._gun_brushes(times)
+            if self._physics_behind is not None:
+                self._physics_behind.add(refs, speeds, times, brushes)
+            else:
+                measured = self.physics.step_ticks(refs, speeds)
+                self._q_measured = measured[-1]
+                if self.deposition is not None:
+                    self._pack_paint_rows()
+                    self._paint_chunks.append((times, measured, brushes))
             self.clock.advance(n)
             self.counters["ticks"] += n
             if self.deposition is not None:
-                self._pack_paint_rows()
-                self._paint_chunks.append((times, measured, brushes))
                 self._paint_ticks += n
-                if self._paint_ticks >= _PAINT_BATCH_TICKS:
+                if self._paint_ticks >= self._paint_batch_ticks:
                     self._flush_paint()
             return n
 
@@ -753,6 +813,9 @@ class VirtualController:
             self._thread = None
         if self.link is not None:
             self.link.close()
+        if self._physics_behind is not None:
+            self._catch_up_physics()
+            self._physics_behind.close()
 
     def tick_stats(self) -> TickStats:
         """Measured tick periods (real time) or the nominal ones (lockstep)."""

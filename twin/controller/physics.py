@@ -8,6 +8,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 from numpy.typing import ArrayLike, NDArray
 
 from twin.controller.config import EGM_TICK_S, PHYSICS_STEP_S
@@ -22,6 +23,7 @@ ACTUATOR_NAMES = tuple(f"actuator_{i}" for i in range(1, 7))
 SUBSTEPS_PER_TICK = round(EGM_TICK_S / PHYSICS_STEP_S)
 # TCP poses kept per (joints, tool): a tick asks for the same planned pose several times.
 _POSE_CACHE_SIZE = 16
+_FULL_PHYSICS = mujoco.mjtState.mjSTATE_FULLPHYSICS
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 
@@ -70,6 +72,11 @@ class ArmPhysics:
         self._views = isinstance(act, slice) and isinstance(qadr, slice)
         self._ctrl = self.data.ctrl[act] if self._views else np.zeros(6)
         self._qpos = self.data.qpos[qadr]
+        self._state = np.empty(mujoco.mj_stateSize(self.model, _FULL_PHYSICS))
+        # The joints' columns in a FULLPHYSICS state row: time first, then qpos.
+        self._state_qpos = mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_TIME) + (
+            self._qadr
+        )
         self._poses: dict[tuple, tuple[Pose, Vec3, Quat]] = {}
 
     def _id(self, obj: mujoco.mjtObj, name: str, address: str | None) -> int:
@@ -177,16 +184,21 @@ class ArmPhysics:
     def step_ticks(self, q_ref_rad: FloatArray, speed_ref_rad_s: FloatArray) -> FloatArray:
         """:meth:`step_tick` of ``(n, 6)`` references [rad], speeds [rad/s]; measured q ``(n, 6)``.
 
-        The actuator set-points of all ticks are computed at once; each tick then costs one
-        MuJoCo call (its two substeps run in C).
+        The actuator set-points of all ticks are computed at once and MuJoCo's rollout steps
+        them in C without the interpreter lock (another thread may run Python meanwhile); the
+        result and the state left behind are bit for bit those of :meth:`step_tick` per tick.
         """
         ctrl = np.asarray(q_ref_rad, dtype=np.float64) + self._lead_s * speed_ref_rad_s
-        if not self._views:
-            return np.array([self.step_tick(c) for c in ctrl])
-        measured = np.empty_like(ctrl)
-        model, data, ctrl_view, qpos_view = self.model, self.data, self._ctrl, self._qpos
-        for k in range(ctrl.shape[0]):
-            ctrl_view[:] = ctrl[k]
-            mujoco.mj_step(model, data, SUBSTEPS_PER_TICK)
-            measured[k] = qpos_view
-        return measured
+        n = ctrl.shape[0]
+        control = np.empty((1, n * SUBSTEPS_PER_TICK, self.model.nu))
+        control[0] = self.data.ctrl
+        control[0][:, self._act] = np.repeat(ctrl, SUBSTEPS_PER_TICK, axis=0)
+        mujoco.mj_getState(self.model, self.data, self._state, _FULL_PHYSICS)
+        states, _ = rollout.rollout(
+            self.model,
+            self.data,
+            self._state[None],
+            control,
+            initial_warmstart=self.data.qacc_warmstart[None].copy(),
+        )
+        return states[0, SUBSTEPS_PER_TICK - 1 :: SUBSTEPS_PER_TICK][:, self._state_qpos]
