@@ -9,6 +9,7 @@ bit for bit those of stepping each tick at once; :meth:`PhysicsPipeline.collect`
 over, with the times and brushes queued alongside, whenever the controller needs them.
 """
 
+import weakref
 from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
@@ -32,6 +33,8 @@ class PhysicsPipeline:
         """Queue ticks for ``physics``; the worker thread starts with the first job."""
         self._physics = physics
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="irc5-physics")
+        # A controller dropped without shutdown() must not leave its worker thread behind.
+        weakref.finalize(self, self._worker.shutdown, wait=False)
         self._jobs: list[tuple[Future[FloatArray], FloatArray, NDArray[np.int64]]] = []
         self._refs: list[FloatArray] = []
         self._speeds: list[FloatArray] = []
