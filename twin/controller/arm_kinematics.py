@@ -84,8 +84,8 @@ def ik_path_rad(
     angles = ik_branch_angles(
         mm_to_m(pos), quat_to_matrix(quat_array), variant, tool, float(seed[3]), first.branch
     )
-    q = np.stack([np.broadcast_to(a, (n, 1, 1, 1)).reshape(n) for a in angles.q_rad], axis=-1)
-    valid = np.broadcast_to(angles.exists, (n, 1, 1, 1)).reshape(n)
+    q = np.column_stack([a.reshape(n) for a in angles.q_rad])  # each (n, 1, 1, 1)
+    valid = angles.exists.reshape(n)
     q[0] = _unwrap_to(q[0], seed)
     steps = np.diff(q, axis=0)
     steps = (steps + np.pi) % _TWO_PI - np.pi

@@ -108,6 +108,13 @@ def _flip(angle: FloatArray) -> FloatArray:
     return np.where(angle > 0.0, angle - np.pi, angle + np.pi)
 
 
+def _choices(arrays: tuple[FloatArray, FloatArray], picks: tuple[int, ...]) -> FloatArray:
+    """The picked arrays along a new last axis (one pick: a view, no copy)."""
+    if len(picks) == 1:
+        return arrays[picks[0]][..., None]
+    return np.stack([arrays[i] for i in picks], axis=-1)
+
+
 def tool0_target(
     pos_m: FloatArray, rot: FloatArray, tool: Tool = TOOL0
 ) -> tuple[FloatArray, FloatArray]:
@@ -162,7 +169,7 @@ def ik_branch_angles(
     # shoulder: wrist centre in front of / behind axis 1
     sign = np.array([(1.0, -1.0)[i] for i in shoulders])
     q1_choices = (front, np.where(front > 0, front - np.pi, front + np.pi))
-    q1 = np.stack([q1_choices[i] for i in shoulders], axis=-1)
+    q1 = _choices(q1_choices, shoulders)
     # w = Rz(-q1) @ r6 (rows 0 and 1 flip sign for the rear shoulder choice); w[i][j] per column j.
     w0 = [(cos1 * r6[j][..., 0] + sin1 * r6[j][..., 1])[..., None] * sign for j in range(3)]
     w1 = [(cos1 * r6[j][..., 1] - sin1 * r6[j][..., 0])[..., None] * sign for j in range(2)]
@@ -174,7 +181,7 @@ def ik_branch_angles(
     exists = np.abs(sin_q3) <= 1.0 + 1e-12
     sin_q3 = np.clip(sin_q3, -1.0, 1.0)
     root = np.sqrt(1.0 - sin_q3 * sin_q3)
-    cos_q3 = np.stack([(root, -root)[i] for i in elbows], axis=-1)  # (..., shoulder, elbow)
+    cos_q3 = _choices((root, -root), elbows)  # (..., shoulder, elbow)
     sin_q3 = sin_q3[..., None]
     big_a = c2 - c3 * sin_q3
     big_b = c3 * cos_q3
@@ -214,9 +221,9 @@ def ik_branch_angles(
             q1[..., None, None],
             q2[..., None],
             q3[..., None],
-            np.stack([(q4, q4n)[i] for i in wrists], axis=-1),
-            np.stack([(q5, -q5)[i] for i in wrists], axis=-1),
-            np.stack([(q6, q6n)[i] for i in wrists], axis=-1),
+            _choices((q4, q4n), wrists),
+            _choices((q5, -q5), wrists),
+            _choices((q6, q6n), wrists),
         ),
         exists=exists[..., None, None],
         reach_excess_m=np.maximum(d_front - (c2 + c3), abs(c2 - c3) - d_front),
