@@ -19,7 +19,7 @@ from twin.controller.physics import ArmPhysics
 
 FloatArray = NDArray[np.float64]
 # Queued ticks are handed to the worker in jobs of at least this many (fewer hand-overs).
-_JOB_TICKS = 128
+_JOB_TICKS = 1024
 
 
 class PhysicsPipeline:
