@@ -202,8 +202,9 @@ class VirtualController:
     @property
     def q_measured(self) -> FloatArray:
         """Measured joints of ROB_1 [rad] (waits for physics still stepping behind)."""
-        self._catch_up_physics()
-        return self._q_measured
+        with self._lock:
+            self._catch_up_physics()
+            return self._q_measured
 
     def _catch_up_physics(self) -> None:
         """Take the measured joints (and their paint samples) of the ticks stepped behind."""
@@ -806,7 +807,7 @@ class VirtualController:
         self.run(max_s, False)
 
     def shutdown(self) -> None:
-        """Stop the tick thread (if any) and close the EGM socket."""
+        """Stop the tick thread (if any), close the EGM socket and the physics worker."""
         self._stop_event.set()
         if self._thread is not None:
             self._thread.join(timeout=5.0)
@@ -814,8 +815,11 @@ class VirtualController:
         if self.link is not None:
             self.link.close()
         if self._physics_behind is not None:
-            self._catch_up_physics()
-            self._physics_behind.close()
+            with self._lock:
+                self._catch_up_physics()
+                self._physics_behind.close()
+                self._physics_behind = None  # any later tick steps at once
+                self._paint_batch_ticks = _PAINT_BATCH_TICKS
 
     def tick_stats(self) -> TickStats:
         """Measured tick periods (real time) or the nominal ones (lockstep)."""
