@@ -51,6 +51,34 @@ press = ["menu"]
 """
 
 
+# Take control, then add the robot's pose as a point twice: after 100 mm along x, and after
+# 100 mm more along y (d-pad up).
+TWO_POINTS = """
+[[segment]]
+kind = "dwell"
+duration_s = 0.3
+press = ["grip"]
+[[segment]]
+kind = "line"
+to_mm = [100, 0, 0]
+speed_mm_s = 200
+[[segment]]
+kind = "dwell"
+duration_s = 0.8
+press_after_s = 0.6
+press = ["dpad_up"]         # point 0
+[[segment]]
+kind = "line"
+to_mm = [100, 100, 0]
+speed_mm_s = 200
+[[segment]]
+kind = "dwell"
+duration_s = 0.8
+press_after_s = 0.6
+press = ["dpad_up"]         # point 1
+"""
+
+
 def _session(script: str, checker: str | None = "kinematic", **config):
     operator = SimulatedOperator(
         parse_stroke_script(script_text(script, start="[0, 0, 0]", extra=QUIET))
@@ -149,29 +177,9 @@ def test_without_the_guard_the_controller_stops():
 
 
 def test_online_point_to_point_adds_and_deletes_robot_poses():
-    script = """
-[[segment]]
-kind = "dwell"
-duration_s = 0.3
-press = ["grip"]
-[[segment]]
-kind = "line"
-to_mm = [100, 0, 0]
-speed_mm_s = 200
-[[segment]]
-kind = "dwell"
-duration_s = 0.8
-press_after_s = 0.6
-press = ["dpad_up"]
-[[segment]]
-kind = "line"
-to_mm = [100, 100, 0]
-speed_mm_s = 200
-[[segment]]
-kind = "dwell"
-duration_s = 0.8
-press_after_s = 0.6
-press = ["dpad_up"]
+    script = (
+        TWO_POINTS
+        + """
 [[segment]]
 kind = "dwell"
 duration_s = 0.3
@@ -181,6 +189,7 @@ kind = "dwell"
 duration_s = 0.3
 press = ["menu"]
 """
+    )
     _, session = _session(script, mode="online_point_to_point")
     result = _drive(session, 1500)
     assert result.summary()["points"] == 1
@@ -298,29 +307,9 @@ def test_online_teaching_program_over_rws_follows_the_operator(tmp_path):
     assert set(np.unique(rec.brush)) == {0, 3}
 
 
-STEP_THROUGH_POINTS = """
-[[segment]]
-kind = "dwell"
-duration_s = 0.3
-press = ["grip"]
-[[segment]]
-kind = "line"
-to_mm = [100, 0, 0]
-speed_mm_s = 200
-[[segment]]
-kind = "dwell"
-duration_s = 0.8
-press_after_s = 0.6
-press = ["dpad_up"]         # point 0
-[[segment]]
-kind = "line"
-to_mm = [100, 100, 0]
-speed_mm_s = 200
-[[segment]]
-kind = "dwell"
-duration_s = 0.8
-press_after_s = 0.6
-press = ["dpad_up"]         # point 1
+STEP_THROUGH_POINTS = (
+    TWO_POINTS
+    + """
 [[segment]]
 kind = "dwell"
 duration_s = 0.5
@@ -334,6 +323,7 @@ kind = "dwell"
 duration_s = 0.3
 press = ["menu"]
 """
+)
 
 
 def test_online_point_to_point_steps_the_robot_through_the_points(tmp_path):
