@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from twin.controller.event_log import (
     CODE_JOINT_OUT_OF_RANGE,
@@ -61,22 +61,18 @@ def first_violation(
             stop Cartesian motion, joint interpolation passes through them.
 
     """
-    one_tick = isinstance(q_rad, np.ndarray) and q_rad.shape == (6,)  # float checks only
-    if one_tick and _one_passes(
-        q_rad.tolist(),  # type: ignore[union-attr]
-        tcp_mm,
-        variant,
-        limits,
-        safe_min_mm,
-        safe_max_mm,
-        cartesian,
+    q: NDArray[np.float64] | None = None
+    if isinstance(q_rad, np.ndarray) and q_rad.shape == (6,):
+        one = q_rad.tolist()  # one tick: float checks, no arrays built when it passes
+    else:
+        q = np.atleast_2d(np.asarray(q_rad, dtype=np.float64))
+        one = q[0].tolist() if q.shape[0] == 1 else None
+    if one is not None and _one_passes(
+        one, tcp_mm, variant, limits, safe_min_mm, safe_max_mm, cartesian
     ):
         return None
-    q = np.atleast_2d(np.asarray(q_rad, dtype=np.float64))
-    if q.shape[0] == 1 and _one_passes(
-        q[0].tolist(), tcp_mm, variant, limits, safe_min_mm, safe_max_mm, cartesian
-    ):
-        return None
+    if q is None:
+        q = np.atleast_2d(np.asarray(q_rad, dtype=np.float64))
     found: list[Violation] = []
     lower = variant.lower_rad - _LIMIT_TOLERANCE_RAD
     upper = variant.upper_rad + _LIMIT_TOLERANCE_RAD
