@@ -406,16 +406,14 @@ def build_cabinet() -> Part:
             front = (axis == 2) & (sign > 0) & (plane == shape[2] - 1)
             label = np.where(inside, "inside", np.where(front, "front_edge", "outside"))
             labels.append(np.repeat(label, 2))
-    order = np.concatenate(faces).reshape(-1, 3)
-    used, remap = np.unique(order, return_inverse=True)
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     width, height, depth = CABINET_SIZE_MM
     wobj = Pose((1375.0, 400.0, 300.0), WOBJ_QUAT)
     return Part(
         name="cabinet",
         title="Open cabinet carcass",
-        vertices_mm=grid[used],
-        faces=remap.reshape(-1, 3).astype(np.int64),
+        vertices_mm=grid,
+        faces=np.concatenate(faces).reshape(-1, 3).astype(np.int64),
         labels=tuple(np.concatenate(labels).tolist()),
         masked=("outside",),
         wobj=wobj,
@@ -579,9 +577,10 @@ BUILDERS: dict[str, Callable[[], Part]] = {
 
 
 def written_mesh(part: Part) -> trimesh.Trimesh:
-    """The part's mesh as ``mesh.stl`` holds it (float32 vertices, faces in order)."""
-    vertices = part.vertices_mm.astype(np.float32).astype(np.float64)
-    return trimesh.Trimesh(vertices, part.faces, process=False)
+    """The part's mesh as ``mesh.stl`` holds it: the used vertices in float32, faces in order."""
+    used, faces = np.unique(part.faces, return_inverse=True)
+    vertices = part.vertices_mm[used].astype(np.float32).astype(np.float64)
+    return trimesh.Trimesh(vertices, faces.reshape(-1, 3), process=False)
 
 
 def check_part(part: Part, mesh: trimesh.Trimesh) -> None:
