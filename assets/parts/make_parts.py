@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from twin.files import write_bytes_atomic, write_text_atomic
+from twin.files import write_bytes_atomic
 from twin.pose import Pose
 from twin.robot import Kinematic
 from twin.rotations import axis_angle_to_quat, matrix_to_quat, quat_multiply
@@ -127,6 +127,18 @@ def grid_faces(rows: int, cols: int, keep: NDArray[np.bool_] | None = None) -> I
     return np.stack((first, second), axis=1).reshape(-1, 3).astype(np.int64)
 
 
+def joined_spans(breaks: Sequence[ArrayLike], nodes: Sequence[FloatArray]) -> FloatArray:
+    """Consecutive spans ``breaks[k]..breaks[k + 1]`` split at ``nodes[k]`` (in [0, 1]), joined
+    along the last axis with each shared end once (breaks may be arrays (..., 1)).
+    """  # noqa: D205
+    lead = np.broadcast_shapes(*(np.shape(b) for b in breaks))[:-1]
+    parts = [
+        np.broadcast_to(lo + (np.asarray(hi) - lo) * t[k > 0 :], (*lead, len(t) - (k > 0)))
+        for k, (lo, hi, t) in enumerate(zip(breaks[:-1], breaks[1:], nodes, strict=True))
+    ]
+    return np.concatenate(parts, axis=-1)
+
+
 def _unit(v: FloatArray) -> FloatArray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
@@ -170,14 +182,30 @@ def swept_flange(
     return new, np.concatenate(faces).reshape(-1, 3).astype(np.int64)
 
 
-def arc_profile(radius_mm: float, angle_rad: float, start_mm: tuple[float, float]) -> FloatArray:
-    """Flange cross-section points (a, d) of a bend turning from the sheet away from its face."""
+def bend_profile(radius_mm: float, angle_rad: float, leg_mm: tuple[float, float]) -> FloatArray:
+    """A flange cross-section for :func:`swept_flange`: a bend away from the painted face, then
+    a straight leg.
+
+    The bend of ``radius_mm`` turns the sheet by ``angle_rad`` from its edge (split under the
+    tolerances); the leg ends ``leg_mm`` = (a, d) [mm] further on.
+    """  # noqa: D205
     n = arc_segments(radius_mm, angle_rad)
     phi = np.linspace(0.0, angle_rad, n + 1)[1:]
-    return np.stack(
-        (start_mm[0] + radius_mm * np.sin(phi), start_mm[1] + radius_mm * (1.0 - np.cos(phi))),
-        axis=-1,
-    )
+    bend = np.stack((radius_mm * np.sin(phi), radius_mm * (1.0 - np.cos(phi))), axis=-1)
+    return np.concatenate((bend, bend[-1:] + np.asarray(leg_mm)))
+
+
+def rectangle_loop(cols: int, rows: tuple[int, int], columns: tuple[int, int]) -> IntArray:
+    """Vertex indices around a rectangle of a row-major grid with ``cols`` columns.
+
+    The rectangle spans grid rows ``rows`` = (j0, j1) and columns ``columns`` = (i0, i1); the
+    loop runs counter-clockwise seen from +z when i grows along x and j along y.
+    """
+    (j0, j1), (i0, i1) = rows, columns
+    j, i = np.arange(j0, j1), np.arange(i0, i1)
+    return np.concatenate(
+        (j0 * cols + i, j * cols + i1, j1 * cols + i1 + i0 - i, (j1 + j0 - j) * cols + i0)
+    ).astype(np.int64)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -221,85 +249,55 @@ def _door_surface(x_mm: FloatArray, y_mm: FloatArray) -> tuple[FloatArray, Float
     return np.stack((x_mm, y_mm, z), axis=-1), normals
 
 
+def _door_skin(max_edge_mm: float) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
+    """The skin's grid: points and normals (rows, cols, 3), and the window's grid rectangle.
+
+    Rows are heights (belt line and window top on grid rows), columns run from the front edge
+    through the front frame, the window and the rear frame, leaning with the A-pillar above the
+    belt. Returns the window as (j0, j1, i0, i1).
+    """
+    length = DOOR_LENGTH_MM
+    spans_x = (
+        DOOR_FRONT_FRAME_MM,
+        length - DOOR_FRONT_FRAME_MM - DOOR_REAR_FRAME_MM,
+        DOOR_REAR_FRAME_MM,
+    )
+    spans_y = (DOOR_BELT_MM, DOOR_WINDOW_TOP_MM - DOOR_BELT_MM, DOOR_HEIGHT_MM - DOOR_WINDOW_TOP_MM)
+    nodes_x = [graded(span, max_edge_mm, DOOR_GRADING) for span in spans_x]
+    nodes_y = [graded(span, max_edge_mm, DOOR_GRADING) for span in spans_y]
+    y = joined_spans(np.cumsum((0.0, *spans_y)), nodes_y)
+    front = _door_front_mm(y)[:, None]
+    x = joined_spans(
+        (front, front + DOOR_FRONT_FRAME_MM, length - DOOR_REAR_FRAME_MM, length),
+        nodes_x,
+    )
+    points, normals = _door_surface(x, np.broadcast_to(y[:, None], x.shape))
+    j0 = len(nodes_y[0]) - 1
+    i0 = len(nodes_x[0]) - 1
+    window = (j0, j0 + len(nodes_y[1]) - 1, i0, i0 + len(nodes_x[1]) - 1)
+    return points, normals, window
+
+
 def build_car_door() -> Part:
     """The car-door outer skin with its window opening, hemmed outer edge and window flange."""
-    length, height = DOOR_LENGTH_MM, DOOR_HEIGHT_MM
     max_edge = min(DOOR_MAX_EDGE_MM, chord_edge_mm(min(DOOR_CROWN_RADIUS_MM)))
-    window_width = length - DOOR_FRONT_FRAME_MM - DOOR_REAR_FRAME_MM
-    columns = [
-        graded(DOOR_FRONT_FRAME_MM, max_edge, DOOR_GRADING),
-        graded(window_width, max_edge, DOOR_GRADING),
-        graded(DOOR_REAR_FRAME_MM, max_edge, DOOR_GRADING),
-    ]
-    spans_y = (
-        (0.0, DOOR_BELT_MM),
-        (DOOR_BELT_MM, DOOR_WINDOW_TOP_MM),
-        (DOOR_WINDOW_TOP_MM, height),
-    )
-    y = np.concatenate(
-        [
-            lo + (hi - lo) * graded(hi - lo, max_edge, DOOR_GRADING)[k > 0 :]
-            for k, (lo, hi) in enumerate(spans_y)
-        ]
-    )
-    counts = [len(c) - 1 for c in columns]
-    front = _door_front_mm(y)[:, None]
-    bounds = (front, front + DOOR_FRONT_FRAME_MM, np.full_like(front, length - DOOR_REAR_FRAME_MM))
-    ends = (bounds[1], bounds[2], np.full_like(front, length))
-    x = np.concatenate(
-        [
-            lo + (hi - lo) * c[None, k > 0 :]
-            for k, (c, lo, hi) in enumerate(zip(columns, bounds, ends, strict=True))
-        ],
-        axis=1,
-    )
-    yy = np.broadcast_to(y[:, None], x.shape)
-    points, normals = _door_surface(x, yy)
-    rows, cols = x.shape
-    i_left, i_right = counts[0], counts[0] + counts[1]
-    j_low = len(graded(DOOR_BELT_MM, max_edge, DOOR_GRADING)) - 1
-    j_high = j_low + len(graded(DOOR_WINDOW_TOP_MM - DOOR_BELT_MM, max_edge, DOOR_GRADING)) - 1
+    points, normals, (j0, j1, i0, i1) = _door_skin(max_edge)
+    rows, cols = points.shape[:2]
     jq, iq = np.meshgrid(np.arange(rows - 1), np.arange(cols - 1), indexing="ij")
-    window = (jq >= j_low) & (jq < j_high) & (iq >= i_left) & (iq < i_right)
+    window = (jq >= j0) & (jq < j1) & (iq >= i0) & (iq < i1)
     vertices = points.reshape(-1, 3)
     vertex_normals = normals.reshape(-1, 3)
     faces = [grid_faces(rows, cols, ~window)]
     labels = ["skin"] * len(faces[0])
-
-    def index(j: IntArray | int, i: IntArray | int) -> IntArray:
-        return np.asarray(j * cols + i, dtype=np.int64)
-
-    outer = np.concatenate(
-        (
-            index(0, np.arange(cols - 1)),
-            index(np.arange(rows - 1), cols - 1),
-            index(rows - 1, np.arange(cols - 1, 0, -1)),
-            index(np.arange(rows - 1, 0, -1), 0),
-        )
-    )
-    hole = np.concatenate(
-        (
-            index(j_low, np.arange(i_right, i_left, -1)),
-            index(np.arange(j_low, j_high), i_left),
-            index(j_high, np.arange(i_left, i_right)),
-            index(np.arange(j_high, j_low, -1), i_right),
-        )
-    )
-    hem = np.concatenate(
-        (
-            arc_profile(DOOR_HEM_RADIUS_MM, math.pi, (0.0, 0.0)),
-            [[-DOOR_HEM_WIDTH_MM, 2.0 * DOOR_HEM_RADIUS_MM]],
-        )
-    )
-    flange = np.concatenate(
-        (
-            arc_profile(DOOR_FLANGE_RADIUS_MM, math.pi / 2, (0.0, 0.0)),
-            [[DOOR_FLANGE_RADIUS_MM, DOOR_FLANGE_RADIUS_MM + DOOR_FLANGE_DEPTH_MM]],
-        )
+    hem = bend_profile(DOOR_HEM_RADIUS_MM, math.pi, (-DOOR_HEM_WIDTH_MM, 0.0))
+    flange = bend_profile(DOOR_FLANGE_RADIUS_MM, math.pi / 2, (0.0, DOOR_FLANGE_DEPTH_MM))
+    loops = (
+        (rectangle_loop(cols, (0, rows - 1), (0, cols - 1)), hem, "hem"),
+        (rectangle_loop(cols, (j0, j1), (i0, i1))[::-1], flange, "flange"),  # skin on its left
     )
     all_vertices = [vertices]
     count = len(vertices)
-    for loop, profile, label in ((outer, hem, "hem"), (hole, flange, "flange")):
+    for loop, profile, label in loops:
         new, strip = swept_flange(loop, vertices, vertex_normals[loop], profile, count)
         all_vertices.append(new)
         faces.append(strip)
@@ -323,8 +321,9 @@ def build_car_door() -> Part:
             f"x = {wobj.pos_mm[0]:g} mm in front of the robot."
         ),
         steps=(
-            f"Planform {length:g} x {height:g} mm: front edge vertical up to the belt line at "
-            f"y = {DOOR_BELT_MM:g} mm, then leaning back {DOOR_A_PILLAR_RUN_MM:g} mm to the top "
+            f"Planform {DOOR_LENGTH_MM:g} x {DOOR_HEIGHT_MM:g} mm: front edge vertical up to "
+            f"the belt line at y = {DOOR_BELT_MM:g} mm, then leaning back "
+            f"{DOOR_A_PILLAR_RUN_MM:g} mm to the top "
             f"(the A-pillar); window opening from the belt line to y = {DOOR_WINDOW_TOP_MM:g} "
             f"mm between a {DOOR_FRONT_FRAME_MM:g} mm front and a {DOOR_REAR_FRAME_MM:g} mm "
             "rear frame.",
@@ -355,66 +354,70 @@ CABINET_WALL_MM = 18.0
 CABINET_MAX_EDGE_MM = 35.0
 
 
+def cell_boundary(solid: NDArray[np.bool_]) -> tuple[IntArray, IntArray]:
+    """The boundary of the solid cells of a rectilinear grid, as outward-wound quads.
+
+    Args:
+        solid: (nx, ny, nz) True where a grid cell is solid.
+
+    Returns:
+        Quads (Q, 4) of node indices (row-major over the (nx + 1, ny + 1, nz + 1) nodes),
+        counter-clockwise seen from outside, and (Q, 3) the empty cell each one faces (an
+        index may be -1 or n: beyond the grid).
+
+    """
+    nodes = tuple(n + 1 for n in solid.shape)
+    padded = np.pad(solid, 1)
+    quads, faced = [], []
+    for axis in range(3):
+        u, v = (axis + 1) % 3, (axis + 2) % 3
+        step = np.zeros(3, dtype=np.int64)
+        step[axis] = 1
+        for sign in (1, -1):
+            window = [slice(1, -1)] * 3
+            window[axis] = slice(1 + sign, padded.shape[axis] - 1 + sign)
+            cells = np.argwhere(solid & ~padded[tuple(window)])
+            plane = cells[:, axis] + (sign > 0)
+            corners = []
+            for du, dv in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                node = np.empty_like(cells)
+                node[:, axis], node[:, u], node[:, v] = plane, cells[:, u] + du, cells[:, v] + dv
+                corners.append(np.ravel_multi_index(node.T, nodes))
+            quads.append(np.stack(corners if sign > 0 else corners[::-1], axis=-1))
+            faced.append(cells + sign * step)
+    return np.concatenate(quads), np.concatenate(faced)
+
+
 def build_cabinet() -> Part:
     """An open cabinet carcass (a closed solid): back, sides, top and bottom; painted inside."""
     wall = CABINET_WALL_MM
-    axes = []
-    for size in CABINET_SIZE_MM:
-        inner = wall + (size - 2.0 * wall) * graded(size - 2.0 * wall, CABINET_MAX_EDGE_MM)
-        axes.append(np.concatenate(([0.0], inner, [size])))
-    depth = CABINET_SIZE_MM[2]
-    inner_z = wall + (depth - wall) * graded(depth - wall, CABINET_MAX_EDGE_MM)
-    axes[2] = np.concatenate(([0.0], inner_z))
-    shape = tuple(len(a) for a in axes)
-    centres = [0.5 * (a[1:] + a[:-1]) for a in axes]
-    cx, cy, cz = np.meshgrid(*centres, indexing="ij")
-    cavity = (
-        (cx > wall)
-        & (cx < CABINET_SIZE_MM[0] - wall)
-        & (cy > wall)
-        & (cy < CABINET_SIZE_MM[1] - wall)
-        & (cz > wall)
-    )
-    solid = ~cavity
-    faces, labels = [], []
-    for axis in range(3):
-        u, v = (axis + 1) % 3, (axis + 2) % 3
-        pad = [(0, 0)] * 3
-        pad[axis] = (1, 1)
-        filled = np.pad(solid, pad)
-        hollow = np.pad(cavity, pad)
-        lower = np.take(filled, range(shape[axis]), axis=axis)
-        upper = np.take(filled, range(1, shape[axis] + 1), axis=axis)
-        lower_cavity = np.take(hollow, range(shape[axis]), axis=axis)
-        upper_cavity = np.take(hollow, range(1, shape[axis] + 1), axis=axis)
-        for sign, here, there, there_cavity in (
-            (1, lower, upper, upper_cavity),
-            (-1, upper, lower, lower_cavity),
-        ):
-            where = np.argwhere(here & ~there)
-            plane, cu, cv = where[:, axis], where[:, u], where[:, v]
-            corners = []
-            for du, dv in ((0, 0), (1, 0), (1, 1), (0, 1)):
-                idx = np.empty((len(where), 3), dtype=np.int64)
-                idx[:, axis], idx[:, u], idx[:, v] = plane, cu + du, cv + dv
-                corners.append(np.ravel_multi_index(idx.T, shape))
-            if sign < 0:
-                corners = corners[::-1]
-            a, b, c, d = corners
-            faces.append(np.stack((np.stack((a, b, c), -1), np.stack((a, c, d), -1)), 1))
-            inside = there_cavity[here & ~there]
-            front = (axis == 2) & (sign > 0) & (plane == shape[2] - 1)
-            label = np.where(inside, "inside", np.where(front, "front_edge", "outside"))
-            labels.append(np.repeat(label, 2))
-    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     width, height, depth = CABINET_SIZE_MM
+    boards = np.array([0.0, 1.0])
+    axes = [
+        joined_spans(
+            (0.0, wall, size - wall, size),
+            (boards, graded(size - 2 * wall, CABINET_MAX_EDGE_MM), boards),
+        )
+        for size in (width, height)
+    ]
+    axes.append(
+        joined_spans((0.0, wall, depth), (boards, graded(depth - wall, CABINET_MAX_EDGE_MM)))
+    )
+    cx, cy, cz = np.meshgrid(*(0.5 * (a[1:] + a[:-1]) for a in axes), indexing="ij")
+    cavity = (cx > wall) & (cx < width - wall) & (cy > wall) & (cy < height - wall) & (cz > wall)
+    quads, faced = cell_boundary(~cavity)
+    in_grid = np.all((faced >= 0) & (faced < cavity.shape), axis=1)
+    front = faced[:, 2] == cavity.shape[2]
+    label = np.where(in_grid, "inside", np.where(front, "front_edge", "outside"))
+    faces = np.stack((quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]), axis=1).reshape(-1, 3)
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     wobj = Pose((1375.0, 400.0, 300.0), WOBJ_QUAT)
     return Part(
         name="cabinet",
         title="Open cabinet carcass",
         vertices_mm=grid,
-        faces=np.concatenate(faces).reshape(-1, 3).astype(np.int64),
-        labels=tuple(np.concatenate(labels).tolist()),
+        faces=faces.astype(np.int64),
+        labels=tuple(np.repeat(label, 2).tolist()),
         masked=("outside",),
         wobj=wobj,
         target_um=35.0,
@@ -445,7 +448,7 @@ def build_cabinet() -> Part:
 CHAIR_LIP = (30.0, 95.0)
 """The seat's rolled front edge: radius [mm] and turn [deg]."""
 CHAIR_SEAT_MM = 380.0
-"""Seat depth, falling 5 deg to the back."""
+"""Seat depth; it falls to the back by the lip's turn beyond 90 deg."""
 CHAIR_TRANSITION = (90.0, -80.0)
 """The curved seat-to-back transition: radius [mm] and turn [deg] (concave, painted side)."""
 CHAIR_LUMBAR_MM = 120.0
@@ -461,6 +464,7 @@ CHAIR_DISH = ((0.0, 25.0), (0.45, 25.0), (0.62, 50.0), (1.0, 70.0))
 CHAIR_CORNER_MM = 50.0
 """Radius of the four rounded corners of the outline."""
 CHAIR_MAX_EDGE_MM = 25.0
+CHAIR_WIDTH_GRADING = 0.3
 
 
 def _chair_profile() -> tuple[FloatArray, FloatArray]:
@@ -523,7 +527,7 @@ def build_chair_shell() -> Part:
     widest = float(np.max(half))
     dish_radius = widest * widest / (2.0 * float(np.max(dish)))
     max_edge = min(CHAIR_MAX_EDGE_MM, chord_edge_mm(dish_radius))
-    t = 2.0 * graded(2.0 * widest, max_edge, grading=0.3) - 1.0
+    t = 2.0 * graded(2.0 * widest, max_edge, CHAIR_WIDTH_GRADING) - 1.0
     x = half[:, None] * t[None, :]
     rise = dish[:, None] * t[None, :] ** 2
     zy = profile[:, None, :] + rise[..., None] * profile_normals[:, None, :]
@@ -551,13 +555,17 @@ def build_chair_shell() -> Part:
         steps=(
             "Side profile walked as lines and arcs: a rolled front edge (radius "
             f"{CHAIR_LIP[0]:g} mm, {CHAIR_LIP[1]:g}°), the seat ({CHAIR_SEAT_MM:g} mm, falling "
-            f"5° to the back), the transition (radius {CHAIR_TRANSITION[0]:g} mm, "
+            f"{CHAIR_LIP[1] - 90:g}° to the back), the transition (radius "
+            f"{CHAIR_TRANSITION[0]:g} mm, "
             f"{-CHAIR_TRANSITION[1]:g}°), the back ({CHAIR_LUMBAR_MM:g} mm, a "
             f"{CHAIR_BACK_CURVE[0]:g} mm arc of {CHAIR_BACK_CURVE[1]:g}°, {CHAIR_BACK_MM:g} mm) "
             f"and a rolled top edge (radius {CHAIR_TOP_ROLL[0]:g} mm, {CHAIR_TOP_ROLL[1]:g}°).",
-            "Swept across the width: half width 235 mm at the seat, 205 mm at the waist, "
-            f"240 mm at the top, corners rounded to {CHAIR_CORNER_MM:g} mm; the side edges "
-            "dished 25 mm (seat) to 70 mm (top of the back) to the sitting side.",
+            "Swept across the width: half width "
+            + ", ".join(f"{w:g} mm at {100 * at:g} %" for at, w in CHAIR_HALF_WIDTH)
+            + f" of the profile, corners rounded to {CHAIR_CORNER_MM:g} mm; the side edges "
+            "dished to the sitting side by "
+            + ", ".join(f"{d:g} mm at {100 * at:g} %" for at, d in CHAIR_DISH)
+            + ".",
             "Profile split under the chord and angle tolerances (longest edge "
             f"{CHAIR_MAX_EDGE_MM:g} mm), across the width finer toward the edges (longest edge "
             f"{max_edge:.1f} mm); an open sheet, painted on the sitting side.",
@@ -755,16 +763,26 @@ Apache-2.0, as the repository (the geometry is generated, not taken from a model
 
 
 def write_part(part: Part, folder: Path) -> str:
-    """Check a part and write its folder; returns a one-line summary."""
+    """Check a part and write its folder (each file atomically, once all are made).
+
+    Returns a one-line summary.
+
+    Raises:
+        ValueError: the part's mesh is unsound (:func:`check_part`); nothing is written.
+        OSError: the folder cannot be written.
+
+    """
     mesh = written_mesh(part)
     check_part(part, mesh)
     reached, missed = reach_share(mesh, painted_faces(part), part.wobj)
-    folder.mkdir(parents=True, exist_ok=True)
-    write_bytes_atomic(folder / "mesh.stl", mesh.export(file_type="stl"))
+    files = {"mesh.stl": mesh.export(file_type="stl")}
     if part.masked:
-        write_text_atomic(folder / "face_labels.txt", "\n".join(part.labels) + "\n")
-    write_text_atomic(folder / "part.toml", part_toml(part))
-    write_text_atomic(folder / "README.md", readme(part, mesh, reached, missed))
+        files["face_labels.txt"] = ("\n".join(part.labels) + "\n").encode()
+    files["part.toml"] = part_toml(part).encode()
+    files["README.md"] = readme(part, mesh, reached, missed).encode()
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in files.items():
+        write_bytes_atomic(folder / name, data)
     return f"{part.name}: {len(mesh.faces)} triangles, reach {reached}/{REACH_SAMPLES} -> {folder}"
 
 
