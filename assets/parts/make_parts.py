@@ -630,16 +630,28 @@ def gun_poses(points_mm: FloatArray, normals: FloatArray) -> tuple[FloatArray, F
     return pos, rolled / np.linalg.norm(rolled, axis=1, keepdims=True)
 
 
-def reach_share(
-    mesh: trimesh.Trimesh, painted: NDArray[np.bool_], wobj: Pose
-) -> tuple[int, FloatArray]:
+@dataclass(frozen=True)
+class ReachFigure:
+    """What :func:`reach_share` found.
+
+    Attributes:
+        reached: how many of the REACH_SAMPLES points the arm paints.
+        missed_mm: (M, 3) the points it does not reach [mm, work object].
+        tcp_base_mm: (REACH_SAMPLES, 3) the TCP of every sample in the robot base [mm].
+
+    """
+
+    reached: int
+    missed_mm: FloatArray
+    tcp_base_mm: FloatArray
+
+
+def reach_share(mesh: trimesh.Trimesh, painted: NDArray[np.bool_], wobj: Pose) -> ReachFigure:
     """How many of REACH_SAMPLES seeded points on the painted faces the arm can paint.
 
     A point counts when the default gun on IRB 52-7/1.45, its TCP at STANDOFF_MM along the
     face normal and spraying against it, reaches it (twin.robot.Kinematic: joint limits and
     singularity margins) in at least one of ROLLS rolls about the spray axis.
-
-    Returns the count and the unreachable points (M, 3) [mm, work object].
     """
     rng = np.random.default_rng(REACH_SEED)
     candidates = np.flatnonzero(painted)
@@ -652,9 +664,10 @@ def reach_share(
         + (r1 * (1.0 - r2))[:, None] * corners[:, 1]
         + (r1 * r2)[:, None] * corners[:, 2]
     )
-    pos, quat = gun_poses(points, mesh.face_normals[faces])
+    normals = mesh.face_normals[faces]
+    pos, quat = gun_poses(points, normals)
     ok = Kinematic(wobj=wobj).check_many(pos, quat).ok.reshape(-1, ROLLS).any(axis=1)
-    return int(ok.sum()), points[~ok]
+    return ReachFigure(int(ok.sum()), points[~ok], wobj.apply(points + STANDOFF_MM * normals))
 
 
 def _toml_list(values: Sequence[float | str]) -> str:
@@ -686,7 +699,12 @@ def part_toml(part: Part) -> str:
     return "\n".join(lines) + "\n"
 
 
-def readme(part: Part, mesh: trimesh.Trimesh, reached: int, missed: FloatArray) -> str:
+def _span_text(points_mm: FloatArray) -> str:
+    low, high = points_mm.min(axis=0), points_mm.max(axis=0)
+    return ", ".join(f"{a} {lo:.0f}..{hi:.0f}" for a, lo, hi in zip("xyz", low, high, strict=True))
+
+
+def readme(part: Part, mesh: trimesh.Trimesh, reach: ReachFigure) -> str:
     """The part's README.md (MuJoCo Menagerie style)."""
     painted = painted_faces(part)
     size = mesh.bounds[1] - mesh.bounds[0]
@@ -701,14 +719,10 @@ def readme(part: Part, mesh: trimesh.Trimesh, reached: int, missed: FloatArray) 
         if part.masked
         else "none (every face is painted)"
     )
-    if len(missed):
-        low, high = missed.min(axis=0), missed.max(axis=0)
-        where = (
-            f" The {len(missed)} missed lie at x {low[0]:.0f}..{high[0]:.0f}, "
-            f"y {low[1]:.0f}..{high[1]:.0f}, z {low[2]:.0f}..{high[2]:.0f} mm (work object)."
-        )
-    else:
-        where = ""
+    where = f"the TCPs lie at {_span_text(reach.tcp_base_mm)} mm in the base frame."
+    if len(reach.missed_mm):
+        where += f" The {len(reach.missed_mm)} missed lie at {_span_text(reach.missed_mm)} mm"
+        where += " (work object)."
     steps = "\n".join(f"{k}. {step}" for k, step in enumerate(part.steps, start=1))
     files = "`part.toml`, `mesh.stl`" + (", `face_labels.txt`" if part.masked else "")
     return f"""# {part.title} (paint-twin part)
@@ -746,11 +760,11 @@ flat-panel booth (`assets/irb52/scene.xml`, robot base at the origin): x_wobj = 
 y_wobj = +z_base, z_wobj = -x_base, as the flat panel's work object.
 {part.placement}
 
-Reach: {reached} of {REACH_SAMPLES} points sampled on the painted faces (area-weighted, seed
-{REACH_SEED}) are reachable by the default gun on IRB 52-7/1.45 with its TCP {STANDOFF_MM:g} mm
-along the face normal, spraying square to the surface, for at least one of {ROLLS} rolls about
-the spray axis (`twin.robot.Kinematic`: joint limits and singularity margins; collisions are not
-checked).{where}
+Reach: {reach.reached} of {REACH_SAMPLES} points sampled on the painted faces (area-weighted,
+seed {REACH_SEED}) are reachable by the default gun on IRB 52-7/1.45 with its TCP
+{STANDOFF_MM:g} mm along the face normal, spraying square to the surface, for at least one of
+{ROLLS} rolls about the spray axis (`twin.robot.Kinematic`: joint limits and singularity
+margins; collisions are not checked); {where}
 
 ## Files
 
@@ -774,16 +788,19 @@ def write_part(part: Part, folder: Path) -> str:
     """
     mesh = written_mesh(part)
     check_part(part, mesh)
-    reached, missed = reach_share(mesh, painted_faces(part), part.wobj)
+    reach = reach_share(mesh, painted_faces(part), part.wobj)
     files = {"mesh.stl": mesh.export(file_type="stl")}
     if part.masked:
         files["face_labels.txt"] = ("\n".join(part.labels) + "\n").encode()
     files["part.toml"] = part_toml(part).encode()
-    files["README.md"] = readme(part, mesh, reached, missed).encode()
+    files["README.md"] = readme(part, mesh, reach).encode()
     folder.mkdir(parents=True, exist_ok=True)
     for name, data in files.items():
         write_bytes_atomic(folder / name, data)
-    return f"{part.name}: {len(mesh.faces)} triangles, reach {reached}/{REACH_SAMPLES} -> {folder}"
+    return (
+        f"{part.name}: {len(mesh.faces)} triangles, reach {reach.reached}/{REACH_SAMPLES} "
+        f"-> {folder}"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
