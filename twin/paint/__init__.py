@@ -33,6 +33,7 @@ from twin.paint.footprints import (
     Footprint,
 )
 from twin.paint.gun_samples import GunSamples
+from twin.paint.mesh_surface import DEFAULT_MESH_CELL_MM, MeshSurface, mesh_workpiece
 from twin.paint.projection import surface_rate_mm_s
 from twin.paint.score import (
     PaintScore,
@@ -51,6 +52,7 @@ __all__ = [
     "BRUSH_OFF",
     "DEFAULT_CELL_MM",
     "DEFAULT_MAX_STEP_FRACTION",
+    "DEFAULT_MESH_CELL_MM",
     "FOOTPRINT_MODELS",
     "WORKPIECES",
     "Brush",
@@ -64,6 +66,7 @@ __all__ = [
     "EllipticalGaussian",
     "Footprint",
     "GunSamples",
+    "MeshSurface",
     "PaintScore",
     "PlanarPatch",
     "SprayTiming",
@@ -74,6 +77,7 @@ __all__ = [
     "deposit_recording",
     "load_brush_table",
     "load_workpiece",
+    "mesh_workpiece",
     "parse_brush_table",
     "score_table_rows",
     "surface_rate_mm_s",

@@ -7,6 +7,8 @@ patches are concatenated (patch by patch, row-major within a patch) into flat ar
 ``centres_mm (N, 3)``, ``normals (N, 3)``, ``areas_mm2 (N,)``, ``paint_mask (N,)`` ("to be
 painted"), ``patch_index (N,)``. The MJCF fragment ``assets/workpieces/<name>.xml`` (a body named
 ``workpiece`` whose frame is the work-object frame) draws the same part in the scene.
+A mesh part (:func:`twin.paint.mesh_surface.mesh_workpiece`) has no patches: its cells are the
+sub-triangles of a triangle mesh (``Workpiece.mesh``), and it always evaluates occlusion.
 
 Parts:
     flat_panel: 1000 x 700 mm, painted face z = 0 facing +z (x 0..1000, y 0..700).
@@ -24,6 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,6 +34,9 @@ from numpy.typing import ArrayLike, NDArray
 from twin.exceptions import InvalidInputError
 from twin.paint.surfaces import CELL_BYTES, MAX_CELLS, CylinderPatch, PlanarPatch, SurfacePatch
 from twin.paths import asset_path
+
+if TYPE_CHECKING:
+    from twin.paint.mesh_surface import MeshSurface
 
 DEFAULT_CELL_MM = 2.0
 X = (1.0, 0.0, 0.0)
@@ -44,28 +50,42 @@ class Workpiece:
 
     Attributes:
         name: the part name (also the MJCF asset name).
-        patches: the meshed surface patches, in cell order.
+        patches: the meshed surface patches, in cell order (none for a mesh part).
         concave: whether one part of the surface can shadow another (enables occlusion).
+        mesh: the triangle mesh of a mesh part (None for the analytic parts).
 
     """
 
     name: str
     patches: tuple[SurfacePatch, ...]
     concave: bool = False
+    mesh: "MeshSurface | None" = None
 
     def __post_init__(self) -> None:
-        count = self.cell_count  # from the patches' shapes: nothing is allocated yet
+        count = self.cell_count  # from the patches' shapes or the faces' splits: no cell yet
         if count > MAX_CELLS:
-            cell_mm = min(p.cell_mm for p in self.patches)
-            least_mm = cell_mm * math.sqrt(count / MAX_CELLS)
+            if self.mesh is None:
+                cell_mm = min(p.cell_mm for p in self.patches)
+                advice = (
+                    f"use a cell size of at least {cell_mm * math.sqrt(count / MAX_CELLS):.2g} mm"
+                )
+            else:
+                cell_mm, least_mm = self.mesh.cell_mm, self.mesh.least_cell_mm(MAX_CELLS)
+                advice = (
+                    f"the mesh has {self.mesh.faces.shape[0]:,} faces, more than that"
+                    if least_mm is None
+                    else f"use a cell size of at least {least_mm:.2g} mm"
+                )
             raise InvalidInputError(
                 f"workpiece {self.name}: cell size {cell_mm:g} mm would give {count:,} cells "
                 f"(about {_gigabytes(count)}); the limit is {MAX_CELLS:,} cells (about "
-                f"{_gigabytes(MAX_CELLS)}): use a cell size of at least {least_mm:.2g} mm"
+                f"{_gigabytes(MAX_CELLS)}): {advice}"
             )
 
     @cached_property
     def _grids(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        if self.mesh is not None:
+            return self.mesh.centres_mm, self.mesh.normals
         grids = [p.cell_grid() for p in self.patches]
         return (
             np.concatenate([g[0].reshape(-1, 3) for g in grids]),
@@ -85,6 +105,8 @@ class Workpiece:
     @cached_property
     def areas_mm2(self) -> NDArray[np.float64]:
         """Cell areas (N,) [mm^2] (without building the centres and normals)."""
+        if self.mesh is not None:
+            return self.mesh.areas_mm2
         return np.repeat([p.cell_area_mm2 for p in self.patches], np.diff(self.patch_offsets))
 
     @cached_property
@@ -95,19 +117,26 @@ class Workpiece:
 
     @cached_property
     def patch_index(self) -> NDArray[np.int64]:
-        """Patch number of each cell (N,)."""
+        """Patch number of each cell (N,) (empty for a mesh part: it has no patches)."""
         return np.repeat(np.arange(len(self.patches)), np.diff(self.patch_offsets))
 
     @cached_property
     def paint_mask(self) -> NDArray[np.bool_]:
         """Whether each cell is to be painted (N,)."""
+        if self.mesh is not None:
+            return self.mesh.paint_mask
         painted = np.array([p.painted for p in self.patches], dtype=bool)
         return painted[self.patch_index]
 
     @property
     def cell_count(self) -> int:
         """Number of cells N."""
-        return int(self.patch_offsets[-1])
+        return int(self.patch_offsets[-1]) if self.mesh is None else self.mesh.cell_count
+
+    @property
+    def cell_face(self) -> NDArray[np.int64] | None:
+        """The mesh face of every cell (N,) of a mesh part; None for an analytic part."""
+        return None if self.mesh is None else self.mesh.cell_face
 
     def cell_values(
         self, values: ArrayLike, name: str = "dft_um", finite: bool = True
@@ -143,12 +172,22 @@ class Workpiece:
 
         Raises:
             AssetNotFoundError: the fragment is missing.
+            InvalidInputError: a mesh part (the scene builds it from its mesh).
 
         """
+        if self.mesh is not None:
+            raise InvalidInputError(
+                f"workpiece {self.name} is a mesh part: it has no MJCF fragment"
+            )
         return asset_path("workpieces", f"{self.name}.xml")
 
     def ray_hits(self, origins_mm: ArrayLike, dirs: ArrayLike) -> NDArray[np.bool_]:
-        """Whether each ray (N, 3) meets the front face of some patch within its bounds."""
+        """Whether each ray (N, 3) meets the front face of some patch within its bounds.
+
+        A mesh part: whether the first face the ray meets faces it (its painted side).
+        """
+        if self.mesh is not None:
+            return self.mesh.ray_hits(origins_mm, dirs)
         origins = np.asarray(origins_mm, float)
         hits = np.zeros(origins.shape[:-1], dtype=bool)
         for patch in self.patches:
