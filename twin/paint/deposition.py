@@ -7,7 +7,8 @@ brush number, 0 = off). Samples are buffered and evaluated in batches; reading `
 samples is interpolated and resampled (:mod:`twin.paint.sampling`), every node deposits
 ``dt * rate`` by the projection law (:mod:`twin.paint.projection`) on the cells its footprint
 support can reach (:mod:`twin.paint.spray_region`), with occlusion for concave parts
-(:mod:`twin.paint.occlusion`). Flat patches of convex parts take an exact-to-discretisation fast
+(:mod:`twin.paint.occlusion`); a mesh part's cells take :mod:`twin.paint.mesh_deposition` (with
+occlusion by ray casting). Flat patches of convex parts take an exact-to-discretisation fast
 path (:mod:`twin.paint.planar_convolution`); their nodes are kept (per patch and brush) until the
 film is read or ``DepositionSettings.max_deferred_nodes`` pile up, so a stream fed in small
 batches is grouped and convolved as one.
@@ -23,6 +24,7 @@ from twin.exceptions import InvalidInputError
 from twin.paint.accounting import SprayTiming, VolumeAccount
 from twin.paint.brushes import BRUSH_OFF, Brush, BrushTable
 from twin.paint.gun_samples import GunSamples
+from twin.paint.mesh_deposition import MESH_OCCLUSION_ENGINES, MeshDeposition
 from twin.paint.occlusion import visible_mask
 from twin.paint.planar_convolution import PlanarConvolver
 from twin.paint.sampling import SprayNodes, spray_nodes
@@ -55,6 +57,8 @@ class DepositionSettings:
         planar_fast_path: use the convolution fast path on flat patches of convex parts.
         max_deferred_nodes: flat-patch nodes kept for one convolution (until the film is read)
             before they are deposited anyway; 1 deposits every batch at once.
+        mesh_occlusion: how a mesh part decides which lit cells the gun sees: ``"embree"`` or
+            ``"mujoco"`` ray casting, or the analytic parts' ``"depth_buffer"``.
 
     """
 
@@ -62,6 +66,7 @@ class DepositionSettings:
     batch_samples: int = DEFAULT_BATCH_SAMPLES
     planar_fast_path: bool = True
     max_deferred_nodes: int = DEFAULT_MAX_DEFERRED_NODES
+    mesh_occlusion: str = "embree"
 
     def __post_init__(self) -> None:
         if not 0 < self.max_step_fraction <= 1:
@@ -72,6 +77,11 @@ class DepositionSettings:
             raise InvalidInputError(f"batch_samples = {self.batch_samples}: must be >= 1")
         if self.max_deferred_nodes < 1:
             raise InvalidInputError(f"max_deferred_nodes = {self.max_deferred_nodes}: must be >= 1")
+        if self.mesh_occlusion not in MESH_OCCLUSION_ENGINES:
+            raise InvalidInputError(
+                f"mesh_occlusion = {self.mesh_occlusion!r}: must be one of "
+                f"{', '.join(MESH_OCCLUSION_ENGINES)}"
+            )
 
 
 class Deposition:
@@ -95,6 +105,11 @@ class Deposition:
             self._standoff_mm[number] = brush.standoff_mm
         self._dft_mm = np.zeros(workpiece.cell_count)
         self._windows = [WindowedRate(p) for p in workpiece.patches]
+        self._mesh = (
+            None
+            if workpiece.mesh is None
+            else MeshDeposition(workpiece.mesh, self.settings.mesh_occlusion)
+        )
         fast = self.settings.planar_fast_path and not workpiece.concave
         self._convolvers = {
             k: PlanarConvolver(p)
@@ -286,6 +301,9 @@ class Deposition:
     def _deposit_brush(
         self, brush: Brush, pos: FloatArray, rot: FloatArray, dt: FloatArray
     ) -> None:
+        if self._mesh is not None:
+            self._mesh.deposit(brush, pos, rot, dt, self._dft_mm)
+            return
         if self.workpiece.concave:
             dirs = outline_directions(brush, rot)
             bounds = [cell_bounds(p, pos, dirs) for p in self.workpiece.patches]

@@ -66,12 +66,29 @@ def surface_rate_mm_s(
     shape = centres.shape[:-1]
     r = (centres - np.asarray(gun_pos_mm, float)).reshape(-1, 3)
     local = r @ np.asarray(gun_rot, float)
-    axial = local[:, 2]
     facing = -np.einsum("ij,ij->i", r, np.asarray(normals, float).reshape(-1, 3))
-    front = (axial > 0) & (facing > 0)
-    inv_axial = np.divide(1.0, axial, out=np.zeros_like(axial), where=front)
+    return gun_frame_rate_mm_s(local[:, 0], local[:, 1], local[:, 2], facing, brush).reshape(shape)
+
+
+def gun_frame_rate_mm_s(
+    x_mm: FloatArray, y_mm: FloatArray, axial_mm: FloatArray, facing_mm: FloatArray, brush: Brush
+) -> FloatArray:
+    """The projection law from cell offsets ``r = c - P`` already in the gun frame.
+
+    Args:
+        x_mm: ``r . x`` of each cell [mm] (any shape, like the others).
+        y_mm: ``r . y`` [mm].
+        axial_mm: ``r . z`` [mm].
+        facing_mm: ``-r . n`` [mm].
+        brush: the active brush.
+
+    Returns:
+        The film thickness rate [mm/s]; 0 behind the gun and on back faces.
+
+    """
+    front = (axial_mm > 0) & (facing_mm > 0)
+    inv_axial = np.divide(1.0, axial_mm, out=np.zeros_like(axial_mm), where=front)
     scale = brush.standoff_mm * inv_axial
-    density = brush.footprint.density_per_mm2(local[:, 0] * scale, local[:, 1] * scale)
+    density = brush.footprint.density_per_mm2(x_mm * scale, y_mm * scale)
     gain = brush.deposit_rate_mm3_s * brush.standoff_mm**2
-    rate = gain * density * np.where(front, facing, 0.0) * inv_axial**3
-    return rate.reshape(shape)
+    return gain * density * np.where(front, facing_mm, 0.0) * inv_axial**3

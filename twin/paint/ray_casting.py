@@ -10,10 +10,6 @@ than ``length - SEGMENT_END_MM`` (the segment ends on the cell it paints, whose 
 block it).
 """
 
-import os
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
-from functools import cache
 from typing import Protocol
 
 import numpy as np
@@ -24,22 +20,14 @@ IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
 SEGMENT_END_MM = 0.01
-# Rays per embree call of one thread: large enough that the GIL-free loop dominates.
-THREAD_RAYS = 1 << 15
-RAY_THREADS = max(1, min(2, os.cpu_count() or 1))
 MM_PER_M = 1000.0
-
-
-@cache
-def _pool() -> ThreadPoolExecutor:
-    """The threads every embree scene shares (embree's queries are thread-safe)."""
-    return ThreadPoolExecutor(RAY_THREADS, thread_name_prefix="embree")
 
 
 class RayEngine(Protocol):
     """Ray queries against one triangle mesh (work-object frame, mm)."""
 
     name: str
+    thread_safe: bool
 
     def blocked(
         self, origins_mm: FloatArray, dirs: FloatArray, lengths_mm: FloatArray
@@ -56,9 +44,10 @@ class RayEngine(Protocol):
 
 
 class EmbreeRays:
-    """Embree's BVH over the mesh (``embreex``), queried from up to ``RAY_THREADS`` threads."""
+    """Embree's BVH over the mesh (``embreex``); its queries may run in several threads."""
 
     name = "embree"
+    thread_safe = True
 
     def __init__(self, vertices_mm: FloatArray, faces: IntArray) -> None:
         """Build the scene (vertices (V, 3) [mm], faces (F, 3))."""
@@ -74,37 +63,34 @@ class EmbreeRays:
             indices=np.ascontiguousarray(faces, dtype=np.int32),
         )
 
-    def _run(self, origins_mm: FloatArray, dirs: FloatArray, call: Callable) -> list:
-        """Apply ``call(origins32, dirs32, rows)`` to slices of the rays, in threads."""
-        origins = np.ascontiguousarray(origins_mm - self._centre, dtype=np.float32)
-        directions = np.ascontiguousarray(dirs, dtype=np.float32)
-        slices = [slice(s, s + THREAD_RAYS) for s in range(0, origins.shape[0], THREAD_RAYS)]
-        if RAY_THREADS < 2 or len(slices) < 2:
-            return [call(origins[s], directions[s], s) for s in slices]
-        return list(_pool().map(lambda s: call(origins[s], directions[s], s), slices))
+    def _shifted(self, origins_mm: FloatArray, dirs: FloatArray) -> tuple[NDArray, NDArray]:
+        return (
+            np.ascontiguousarray(origins_mm - self._centre, dtype=np.float32),
+            np.ascontiguousarray(dirs, dtype=np.float32),
+        )
 
     def blocked(
         self, origins_mm: FloatArray, dirs: FloatArray, lengths_mm: FloatArray
     ) -> BoolArray:
         """Segments that meet a face before their end (embree's any-hit query)."""
+        if origins_mm.shape[0] == 0:
+            return np.zeros(0, dtype=bool)
         ends = np.maximum(lengths_mm - SEGMENT_END_MM, 0.0).astype(np.float32)
-        parts = self._run(
-            origins_mm,
-            dirs,
-            lambda o, d, s: self._scene.run(o, d, dists=ends[s], query="OCCLUDED") == 0,
-        )
-        return np.concatenate(parts) if parts else np.zeros(0, dtype=bool)
+        origins, directions = self._shifted(origins_mm, dirs)
+        return self._scene.run(origins, directions, dists=ends, query="OCCLUDED") == 0
 
     def first_faces(self, origins_mm: FloatArray, dirs: FloatArray) -> IntArray:
         """The first face each ray (R, 3) meets, -1 for none."""
-        parts = self._run(origins_mm, dirs, lambda o, d, s: self._scene.run(o, d))
-        return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
+        if origins_mm.shape[0] == 0:
+            return np.zeros(0, dtype=np.int64)
+        return self._scene.run(*self._shifted(origins_mm, dirs)).astype(np.int64)
 
 
 class MujocoRays:
     """MuJoCo's ray casting (``mj_multiRay``: one origin, many directions) on the mesh as a geom."""
 
     name = "mujoco"
+    thread_safe = False  # one MjData serves every query: kept to one thread
 
     def __init__(self, vertices_mm: FloatArray, faces: IntArray) -> None:
         """Compile a model whose world body holds the mesh (vertices (V, 3) [mm], faces (F, 3))."""
@@ -120,6 +106,7 @@ class MujocoRays:
         geom = spec.worldbody.add_geom()
         geom.type = mujoco.mjtGeom.mjGEOM_MESH
         geom.meshname = "workpiece"
+        geom.contype = geom.conaffinity = 0  # rays only: no convex hull (a flat part has none)
         self._model = spec.compile()
         self._data = mujoco.MjData(self._model)
         mujoco.mj_kinematics(self._model, self._data)
