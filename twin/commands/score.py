@@ -4,7 +4,8 @@ A recording (``.csv``) is replayed pose by pose; a program (``.mod``) runs on an
 lockstep virtual controller, which paints from the measured joints. The film is scored and
 inspected against the part's coating spec (``--target-um`` overrides its NDFT); a rejected
 inspection exits 1 with ``--fail-on-reject`` or when the spec says so. ``--measured`` compares the
-film with a gauge export at its measuring points.
+film with a gauge export at its measuring points; ``--cells-out`` writes the film per surface cell
+(:mod:`twin.paint.cells_csv`).
 """
 
 import argparse
@@ -83,6 +84,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="write the measured-film picture here (default with --out: measured.png beside it)",
     )
+    parser.add_argument(
+        "--cells-out",
+        metavar="CELLS.csv",
+        default=None,
+        help="write the film per surface cell here (x_mm,y_mm,z_mm,nx,ny,nz,area_mm2,dft_um in "
+        "the work-object frame, atomically)",
+    )
     add_json_flag(parser)
     parser.set_defaults(handler=run_score)
 
@@ -92,6 +100,7 @@ def run_score(args: argparse.Namespace) -> int:
     from twin.compare.scores import replay_score
     from twin.files import write_text_atomic
     from twin.paint import load_brush_table, load_workpiece, score_table_rows
+    from twin.paint.cells_csv import write_cells_csv
     from twin.paint.coating_spec import spec_for_part
     from twin.paint.inspection import inspect_film
     from twin.paint.measured import measured_table_rows
@@ -100,6 +109,7 @@ def run_score(args: argparse.Namespace) -> int:
     inputs = {"input": args.recording, "--brushes": args.brushes, "--measured": args.measured}
     refuse_overwriting_inputs(args.out, "--out", inputs)
     refuse_overwriting_inputs(args.measured_png, "--measured-png", inputs)
+    refuse_overwriting_inputs(args.cells_out, "--cells-out", inputs)
     measured = _read_measured(args)
     if args.recording.lower().endswith(".mod"):
         result: ReplayScore | ProgramRun = _run_program(args)
@@ -123,6 +133,10 @@ def run_score(args: argparse.Namespace) -> int:
     if args.out is not None:
         write_text_atomic(output_file(args.out, "--out"), json.dumps(data, indent=2) + "\n")
         written.append(args.out)
+    if args.cells_out is not None:
+        cells = output_file(args.cells_out, "--cells-out")
+        write_cells_csv(cells, workpiece, result.dft_um, score.target_dft_um, args.recording)
+        written.append(args.cells_out)
     if args.json:
         print_json(data)
     else:
