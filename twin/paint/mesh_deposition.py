@@ -3,21 +3,19 @@
 The same spray physics as the analytic surfaces (:mod:`twin.paint.projection`) on unstructured
 cells (docs/architecture.md §9, "meshes"):
 
-* **Spatial index.** The cells are sorted along a Morton curve of a fine grid and cut into
-  blocks of at most ``BLOCK_CELLS`` cells that share one voxel of about ``BLOCK_CELLS`` cells'
-  area, so a block is compact; ``GROUP_BLOCKS`` consecutive blocks make a group. Each block and
-  group has a bounding sphere of its cell centres.
+* **Spatial index.** Compact blocks of cells along a Morton curve
+  (:mod:`twin.paint.cell_blocks`); ``GROUP_BLOCKS`` consecutive blocks make a group. Each block
+  and group has a bounding sphere of its cell centres.
 * **Candidates.** For a block of ``NODE_BLOCK`` nodes at once, the spheres are tested against
-  the pyramid that circumscribes the footprint's support ellipse (semi-axes a, b at the
-  standoff h): a sphere (gun-frame centre (x, y, z), radius rho) can hold a cell in the spray
-  only if ``|x| - z a/h <= rho sqrt(1 + (a/h)^2)``, likewise for y, and ``z >= -rho``; groups
-  first, then the blocks of the groups that pass.
+  the solid that circumscribes the spray's cone (:mod:`twin.paint.spray_cone`): groups first,
+  then the blocks of the groups that pass.
 * **Film.** The projection law on every cell of every candidate block (padded blocks: a pad has
   a zero normal, so it never faces the gun), ``dt * rate``.
 * **Occlusion.** A lit cell keeps its paint only when the segment from the gun to its centre
-  meets no face (:mod:`twin.paint.ray_casting`: ``"embree"``, the default, or ``"mujoco"``), or,
-  for comparison, when the depth buffer of the analytic parts (:mod:`twin.paint.occlusion`,
-  ``"depth_buffer"``) keeps it.
+  meets no face (:mod:`twin.paint.ray_casting`: ``"embree"``, the default, or ``"mujoco"``;
+  segments that :mod:`twin.paint.clear_sight` proves free need no ray), or, for comparison, when
+  the depth buffer of the analytic parts (:mod:`twin.paint.occlusion`, ``"depth_buffer"``) keeps
+  it.
 """
 
 import os
@@ -28,63 +26,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 from twin.paint.brushes import Brush
+from twin.paint.cell_blocks import BLOCK_CELLS, bounding_spheres, cell_blocks
+from twin.paint.clear_sight import ClearSight
 from twin.paint.mesh_surface import MeshSurface
 from twin.paint.occlusion import visible_mask
 from twin.paint.projection import gun_frame_rate_mm_s
 from twin.paint.ray_casting import MujocoRays, RayEngine
+from twin.paint.spray_cone import spheres_in_spray
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
 MESH_OCCLUSION_ENGINES = ("embree", "mujoco", "depth_buffer")
-BLOCK_CELLS = 64
 GROUP_BLOCKS = 32
 NODE_BLOCK = 32
-# Candidate blocks evaluated at once (BLOCK_CELLS cells each): temporaries that stay in cache.
-PAIR_BLOCKS = 256
+# Candidate blocks evaluated at once (BLOCK_CELLS cells each): temporaries of about 0.5 MB.
+PAIR_BLOCKS = 2048
 THREADS = max(1, min(2, os.cpu_count() or 1))
-MORTON_BITS = 21
 # The cone test before the law is this much looser than the support, so it never drops a cell
 # the law paints (the law itself gives 0 outside the support).
 SUPPORT_SLACK = 1.0 + 1e-9
-FINE_LEVELS = 3  # the Morton grid is 2^FINE_LEVELS finer than a block's voxel
-
-
-def _spread_bits(values: NDArray[np.uint64]) -> NDArray[np.uint64]:
-    """Insert two zero bits after each of the low 21 bits (for 3-D Morton keys)."""
-    v = values & np.uint64(0x1FFFFF)
-    for shift, mask in (
-        (32, 0x1F00000000FFFF),
-        (16, 0x1F0000FF0000FF),
-        (8, 0x100F00F00F00F00F),
-        (4, 0x10C30C30C30C30C3),
-        (2, 0x1249249249249249),
-    ):
-        v = (v | (v << np.uint64(shift))) & np.uint64(mask)
-    return v
-
-
-def morton_order(points_mm: FloatArray, step_mm: float) -> tuple[IntArray, NDArray[np.uint64]]:
-    """Sort points along a Z-order curve of a grid of ``step_mm``: (order, sorted keys)."""
-    cells = np.floor((points_mm - points_mm.min(axis=0)) / step_mm)
-    cells = np.minimum(cells, 2**MORTON_BITS - 1).astype(np.uint64)
-    key = (
-        _spread_bits(cells[:, 0])
-        | (_spread_bits(cells[:, 1]) << np.uint64(1))
-        | (_spread_bits(cells[:, 2]) << np.uint64(2))
-    )
-    order = np.argsort(key, kind="stable")
-    return order, key[order]
-
-
-def _spheres(centres: FloatArray, members: NDArray[np.bool_]) -> tuple[FloatArray, FloatArray]:
-    """Bounding spheres (centre (M, 3), radius (M,)) of padded point sets (M, K, 3)."""
-    low = np.where(members[..., None], centres, np.inf).min(axis=1)
-    high = np.where(members[..., None], centres, -np.inf).max(axis=1)
-    middle = 0.5 * (low + high)
-    reach = np.linalg.norm(centres - middle[:, None, :], axis=2)
-    return middle, np.where(members, reach, 0.0).max(axis=1)
 
 
 @cache
@@ -93,65 +55,51 @@ def _pool() -> ThreadPoolExecutor:
     return ThreadPoolExecutor(THREADS, thread_name_prefix="mesh-paint")
 
 
-def _in_pyramid(local: FloatArray, radius: FloatArray, brush: Brush) -> BoolArray:
-    """Whether spheres (gun-frame centres (..., 3), radii (...)) reach the spray's pyramid."""
-    a, b = brush.footprint.semi_axes_mm
-    h = brush.standoff_mm
-    x, y, z = local[..., 0], local[..., 1], local[..., 2]
-    return (
-        (z >= -radius)
-        & (np.abs(x) - z * (a / h) <= radius * np.hypot(1.0, a / h))
-        & (np.abs(y) - z * (b / h) <= radius * np.hypot(1.0, b / h))
-    )
-
-
 class MeshDeposition:
     """Deposits spray nodes on the cells of one mesh surface."""
 
     def __init__(self, surface: MeshSurface, occlusion: str = "embree") -> None:
         """Index the cells; ``occlusion`` is one of ``MESH_OCCLUSION_ENGINES``."""
-        self.surface = surface
-        self.occlusion = occlusion
         self._rays: RayEngine | None = None
         if occlusion == "embree":
             self._rays = surface.rays
         elif occlusion == "mujoco":
             self._rays = MujocoRays(surface.vertices_mm, surface.faces)
         centres = surface.centres_mm
-        count = centres.shape[0]
-        areas = surface.areas_mm2
-        positive = areas[areas > 0]
-        cell_area = float(np.median(positive)) if positive.size else 1.0
-        self._cell_mm = float(np.sqrt(2.0 * cell_area))  # a sub-triangle's leg
-        voxel_mm = float(np.sqrt(BLOCK_CELLS * cell_area))
-        order, key = morton_order(centres, voxel_mm / 2**FINE_LEVELS)
-        voxel = key >> np.uint64(3 * FINE_LEVELS)
-        run_start = np.flatnonzero(np.r_[True, voxel[1:] != voxel[:-1]])
-        position = np.arange(count) - np.repeat(run_start, np.diff(np.r_[run_start, count]))
-        slot = position % BLOCK_CELLS
-        block = np.cumsum(slot == 0) - 1
-        blocks = int(block[-1]) + 1
-        cells = np.full((blocks, BLOCK_CELLS), -1, dtype=np.int64)
-        cells[block, slot] = order
+        self._surface_centres, self._surface_normals = centres, surface.normals
+        positive = surface.areas_mm2[surface.areas_mm2 > 0]
+        self._cell_mm = float(np.sqrt(2.0 * np.median(positive))) if positive.size else 1.0
+        index = cell_blocks(centres, surface.areas_mm2)
+        cells = index.cells
         members = cells >= 0
-        first = cells[:, :1]
         self._cells = cells
-        padded_centres = centres[np.where(members, cells, first)]
+        padded_centres = centres[np.where(members, cells, cells[:, :1])]
         normals = np.where(members[..., None], surface.normals[np.maximum(cells, 0)], 0.0)
         self._coords = [np.ascontiguousarray(padded_centres[..., i]) for i in range(3)]
         self._normal_coords = [np.ascontiguousarray(normals[..., i]) for i in range(3)]
-        self._block_centre, self._block_radius = _spheres(padded_centres, members)
+        self._block_centre, self._block_radius = index.centre_mm, index.radius_mm
+        blocks = cells.shape[0]
         groups = -(-blocks // GROUP_BLOCKS)
         padded = np.full(groups * GROUP_BLOCKS, blocks - 1)
         padded[:blocks] = np.arange(blocks)
         grouped = padded.reshape(groups, GROUP_BLOCKS)
         self._group_blocks = grouped
         self._group_live = np.arange(groups * GROUP_BLOCKS).reshape(groups, GROUP_BLOCKS) < blocks
-        centre, _ = _spheres(self._block_centre[grouped], self._group_live)
+        centre, _ = bounding_spheres(self._block_centre[grouped], self._group_live)
         reach = np.linalg.norm(self._block_centre[grouped] - centre[:, None, :], axis=2)
         reach += self._block_radius[grouped]
         self._group_centre = centre
         self._group_radius = np.where(self._group_live, reach, 0.0).max(axis=1)
+        self._sight = None
+        if self._rays is not None:
+            self._sight = ClearSight(
+                surface.vertices_mm,
+                surface.faces,
+                surface.normals,
+                surface.cell_face,
+                surface.cell_reach_mm,
+                index,
+            )
 
     # --------------------------------------------------------------- candidates
     def _candidates(
@@ -159,10 +107,10 @@ class MeshDeposition:
     ) -> tuple[IntArray, IntArray]:
         """(node, block) pairs whose block may hold cells in the node's spray, node-major."""
         local = np.matmul(self._group_centre[None, :, :] - pos[:, None, :], rot)
-        node, group = np.nonzero(_in_pyramid(local, self._group_radius, brush))
+        node, group = np.nonzero(spheres_in_spray(local, self._group_radius, brush))
         blocks = self._group_blocks[group]  # (P, GROUP_BLOCKS)
         local = np.matmul(self._block_centre[blocks] - pos[node][:, None, :], rot[node])
-        hit = self._group_live[group] & _in_pyramid(local, self._block_radius[blocks], brush)
+        hit = self._group_live[group] & spheres_in_spray(local, self._block_radius[blocks], brush)
         pair, member = np.nonzero(hit)
         return node[pair], blocks[pair, member]
 
@@ -206,32 +154,31 @@ class MeshDeposition:
         chunks = []
         for s in range(0, node.size, PAIR_BLOCKS):
             pairs = slice(s, s + PAIR_BLOCKS)
-            flat, *lit = self._lit_cells(brush, node[pairs], block[pairs], pos, rot)
-            target = inverse[pairs][flat // BLOCK_CELLS] * BLOCK_CELLS + flat % BLOCK_CELLS
-            chunks.append((target, node[pairs][flat // BLOCK_CELLS], *lit))
-        target, lit_node, rate, offsets, x, y, axial, facing = (
-            np.concatenate(c) for c in zip(*chunks, strict=True)
-        )
-        seen = self._visible(brush, pos, lit_node, offsets, x, y, axial, facing)
-        sums = np.bincount(
-            target[seen], rate[seen] * dt[lit_node[seen]], minlength=used.size * BLOCK_CELLS
-        )
+            flat, rate = self._lit_cells(brush, node[pairs], block[pairs], pos, rot)
+            pair = s + flat // BLOCK_CELLS
+            chunks.append((inverse[pair] * BLOCK_CELLS + flat % BLOCK_CELLS, pair, rate))
+        target, pair, rate = (np.concatenate(c) for c in zip(*chunks, strict=True))
+        lit_node = node[pair]
+        film = rate * dt[lit_node]
+        rays = slice(None) if self._sight is None else ~self._sight.clear(pos, node, block)[pair]
+        cell = self._cells[block[pair[rays]], target[rays] % BLOCK_CELLS]
+        film[rays] *= self._visible(brush, pos, rot, lit_node[rays], cell)
+        sums = np.bincount(target, film, minlength=used.size * BLOCK_CELLS)
         cells = self._cells[used].ravel()
         live = cells >= 0
         return cells[live], sums[live]
 
     def _lit_cells(
         self, brush: Brush, node: IntArray, block: IntArray, pos: FloatArray, rot: FloatArray
-    ) -> tuple[IntArray, ...]:
+    ) -> tuple[IntArray, FloatArray]:
         """The cells of (node, block) pairs (Q,) that the spray reaches, before occlusion.
 
         The offsets ``r = c - P`` are taken to the gun frame component by component (Q, B); only
         the cells inside the support's cone that face the gun go on to the projection law.
 
         Returns:
-            For each cell with a film rate > 0: its flat index ``pair * BLOCK_CELLS + slot``,
-            the rate [mm/s], the offset r (L, 3) [mm] and the gun-frame x, y, axial and facing
-            ``-r . n`` [mm].
+            For each cell with a film rate > 0: its flat index ``pair * BLOCK_CELLS + slot`` and
+            the rate [mm/s].
 
         """
         frame = rot[node][:, :, :, None]  # (Q, 3, 3, 1): frame[q, i, j] = R_ij
@@ -252,39 +199,31 @@ class MeshDeposition:
         spread += np.square(y * (h / b))
         inside = (axial > 0.0) & (facing > 0.0) & (spread <= SUPPORT_SLACK * np.square(axial))
         flat = np.flatnonzero(inside)
-        lit = [np.take(v, flat) for v in (x, y, axial, facing)]
-        rate = gun_frame_rate_mm_s(*lit, brush)
+        rate = gun_frame_rate_mm_s(*(np.take(v, flat) for v in (x, y, axial, facing)), brush)
         keep = np.flatnonzero(rate)
-        flat = flat[keep]
-        offsets = np.column_stack([np.take(c, flat) for c in r])
-        return flat, rate[keep], offsets, *(v[keep] for v in lit)
+        return flat[keep], rate[keep]
 
     def _visible(
-        self,
-        brush: Brush,
-        pos: FloatArray,
-        node: IntArray,
-        r: FloatArray,
-        x: FloatArray,
-        y: FloatArray,
-        axial: FloatArray,
-        facing: FloatArray,
+        self, brush: Brush, pos: FloatArray, rot: FloatArray, node: IntArray, cell: IntArray
     ) -> BoolArray:
-        """Which lit cells the gun sees (offsets ``r`` (L, 3); gun-frame x, y, axial, facing)."""
+        """Which lit cells (L,) the gun of their node (L,) sees."""
         if node.size == 0:
             return np.zeros(0, dtype=bool)
+        r = self._surface_centres[cell] - pos[node]
         distance = np.sqrt(np.einsum("ij,ij->i", r, r))
         if self._rays is not None:
             return ~self._rays.blocked(pos[node], r / distance[:, None], distance)
         h = brush.standoff_mm
-        scale = h / axial
+        local = np.einsum("ij,ijk->ik", r, rot[node])
+        facing = -np.einsum("ij,ij->i", r, self._surface_normals[cell])
+        scale = h / local[:, 2]
         return visible_mask(
             node - node[0],
-            x * scale,
-            y * scale,
+            local[:, 0] * scale,
+            local[:, 1] * scale,
             distance,
             facing / distance,
-            axial,
+            local[:, 2],
             h,
             self._cell_mm,
         )

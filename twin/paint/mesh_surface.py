@@ -167,6 +167,14 @@ class MeshSurface:
         return _frozen(np.repeat(self.face_areas_mm2 / (k * k), self.subdivisions**2))
 
     @cached_property
+    def cell_reach_mm(self) -> FloatArray:
+        """Distance from each cell's centre to its farthest corner (N,) [mm]."""
+        a, b, c = self._corners
+        centroid = (a + b + c) / 3.0
+        reach = np.linalg.norm(np.stack((a, b, c)) - centroid, axis=2).max(axis=0)
+        return _frozen((reach / self.subdivisions)[self.cell_face])
+
+    @cached_property
     def paint_mask(self) -> BoolArray:
         """Whether each cell is to be painted (N,)."""
         return _frozen(self.painted_faces[self.cell_face])
