@@ -4,15 +4,15 @@ Part: a ribbed panel of about 200,000 triangles, every triangle one cell (edges 
 1200 x 800 mm plate (z = 0, facing +z) with two ribs across it (5 mm thick, 60 mm high, at x =
 400 and 800: two walls and a top each), so the ribs shade the plate near their feet.
 Workload: 15,000 samples (60 s at 250 Hz) of a serpentine raster at 500 mm/s, pitch 40 mm, brush
-2, gun perpendicular 250 mm above the plate.
+2, gun perpendicular 250 mm above the plate (``benchmarks/paint.py``'s raster: 20 rows of 1,462 mm,
+so the strokes overshoot the plate by 131 mm at each end).
 
 Sections (each adds its keys to the result):
 
 * ``deposit``: ``mesh_deposit_s`` is the best of ``REPEATS`` wall times of ``Deposition.add`` +
   reading the film with occlusion by embree rays (the default); ``mesh_setup_s`` building the
-  deposition (spatial index, embree scene); ``mesh_deposit_s_depth_buffer`` the same with the
-  depth buffer instead of rays (the time the rays take is the difference); ``occlusion_rays``
-  the segments cast per run.
+  deposition (spatial index, sight test, embree scene); ``mesh_deposit_s_depth_buffer`` the
+  same with the depth buffer instead of rays.
 * ``occlusion``: ``occlusion_rays_per_s`` of each engine on the segments from the gun to the lit
   cells of ``RAY_NODES`` nodes along the raster: embree (``EmbreeRays.blocked``), MuJoCo
   (``MujocoRays.blocked``: ``mj_multiRay`` per node) and the depth buffer (``visible_mask``,
@@ -30,6 +30,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from paint import BRUSH, RATE_HZ, SPEED_MM_S, serpentine_samples  # benchmarks/paint.py's raster
 
 from twin.paint import (
     DEFAULT_MAX_STEP_FRACTION,
@@ -46,14 +47,9 @@ from twin.paint.ray_casting import EmbreeRays, MujocoRays
 from twin.paint.sampling import spray_nodes
 from twin.rotations import quat_to_matrix
 
-RATE_HZ = 250.0
 SAMPLES = 15_000
-SPEED_MM_S = 500.0
 PITCH_MM = 40.0
 ROWS = 20
-STANDOFF_MM = 250.0
-BRUSH = 2
-DOWN = (0.0, 1.0, 0.0, 0.0)
 REPEATS = 2
 PLATE_MM = (1200.0, 800.0)
 PLATE_SQUARES = (355, 235)
@@ -102,22 +98,7 @@ def raster_samples() -> Samples:
     row_length = (SAMPLES / RATE_HZ * SPEED_MM_S - (ROWS - 1) * PITCH_MM) / ROWS
     middle_x, middle_y = PLATE_MM[0] / 2, PLATE_MM[1] / 2
     rows = middle_y - PITCH_MM * (ROWS - 1) / 2 + PITCH_MM * np.arange(ROWS)
-    x0, x1 = middle_x - row_length / 2, middle_x + row_length / 2
-    corners = []
-    for k, y in enumerate(rows):
-        corners += [(x0, y), (x1, y)] if k % 2 == 0 else [(x1, y), (x0, y)]
-    corners = np.array(corners)
-    arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(corners, axis=0), axis=1))))
-    t = np.arange(SAMPLES) / RATE_HZ
-    s = np.minimum(t * SPEED_MM_S, arc[-1])
-    pos = np.column_stack(
-        (
-            np.interp(s, arc, corners[:, 0]),
-            np.interp(s, arc, corners[:, 1]),
-            np.full(SAMPLES, STANDOFF_MM),
-        )
-    )
-    return t, pos, np.tile(DOWN, (SAMPLES, 1)), np.full(SAMPLES, BRUSH)
+    return serpentine_samples((middle_x - row_length / 2, middle_x + row_length / 2), rows, SAMPLES)
 
 
 def _nodes(brushes: BrushTable, samples: Samples):
@@ -131,7 +112,7 @@ def _nodes(brushes: BrushTable, samples: Samples):
 
 
 def deposit_section(part: Workpiece, brushes: BrushTable, samples: Samples) -> dict:
-    """``mesh_deposit_s``, ``mesh_setup_s``, ``mesh_deposit_s_depth_buffer``, ``occlusion_rays``."""
+    """``mesh_deposit_s``, ``mesh_setup_s`` and ``mesh_deposit_s_depth_buffer``."""
     result = {}
     for engine, key in (
         ("embree", "mesh_deposit_s"),
