@@ -9,8 +9,8 @@ any gun moves (docs/architecture.md §9, "meshes"); the steepest elevation ``phi
 point of them can be seen from any cell of the block is bounded by their blocks' heights above
 the plane over their in-plane distances (less both blocks' radii). A segment is clear when the
 gun's elevation from every cell of the block exceeds ``phi``: ``sin(elevation) >= height of P /
-(|P - centre| + radius)``. Only the ``MAX_PLANES`` planes with the most blocks are indexed, and a
-plane whose (block, occluder) pairs exceed ``MAX_PAIRS`` is left out; the cells of the other
+(|P - centre| + radius)``. Only the ``MAX_PLANES`` planes with the most blocks are indexed, as
+long as their (block, occluder) pairs fit in ``MAX_PAIRS`` together; the cells of the other
 blocks always get rays.
 """
 
@@ -26,7 +26,7 @@ IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
 MAX_PLANES = 32
-MAX_PAIRS = 50_000_000
+MAX_PAIRS = 20_000_000  # (block, occluder) pairs over all planes: bounds the set-up
 PAIR_CHUNK = 1 << 20
 NORMAL_STEP = 1e-9  # normals equal to this are one plane's
 OFFSET_STEP_MM = 1e-6
@@ -75,13 +75,16 @@ class ClearSight:
         self._normal = np.zeros((blocks, 3))
         self._sin_steepest = np.full(blocks, np.inf)  # no block is clear unless shown
         scale = float(np.abs(vertices_mm).max())
+        budget = MAX_PAIRS
         for plane in self._planes(index, normals, cell, live):
             height = vertices_mm @ plane.normal - plane.offset_mm
             face_height = height[faces].max(axis=1)
             block_height = np.where(live, face_height[cell_face[cell]], -np.inf).max(axis=1)
             occluders = np.flatnonzero(block_height > FRONT_TOLERANCE_MM + 1e-12 * scale)
-            if plane.blocks.size * occluders.size > MAX_PAIRS:
+            pairs = plane.blocks.size * occluders.size
+            if pairs > budget:
                 continue
+            budget -= pairs
             self._normal[plane.blocks] = plane.normal
             self._sin_steepest[plane.blocks] = self._steepest(
                 plane, occluders, block_height[occluders], reach[occluders]

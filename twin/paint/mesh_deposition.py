@@ -20,7 +20,6 @@ cells (docs/architecture.md §9, "meshes"):
 
 import os
 from concurrent.futures import ThreadPoolExecutor
-from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,12 +46,19 @@ THREADS = max(1, min(2, os.cpu_count() or 1))
 # The cone test before the law is this much looser than the support, so it never drops a cell
 # the law paints (the law itself gives 0 outside the support).
 SUPPORT_SLACK = 1.0 + 1e-9
+_POOLS: dict[int, ThreadPoolExecutor] = {}
 
 
-@cache
 def _pool() -> ThreadPoolExecutor:
-    """The threads that evaluate blocks of nodes (numpy and embree release the GIL)."""
-    return ThreadPoolExecutor(THREADS, thread_name_prefix="mesh-paint")
+    """The threads of this process that evaluate blocks of nodes (numpy and embree free the GIL).
+
+    One pool per process id: a forked child does not inherit its parent's threads.
+    """
+    pid = os.getpid()
+    pool = _POOLS.get(pid)
+    if pool is None:
+        pool = _POOLS[pid] = ThreadPoolExecutor(THREADS, thread_name_prefix="mesh-paint")
+    return pool
 
 
 class MeshDeposition:
