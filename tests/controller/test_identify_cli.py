@@ -222,7 +222,13 @@ def test_egm_listen_logs_the_stream_it_answers(tmp_path):
     # of each drain, so a few feedbacks share a command (as in test_stream_to_listen_with_replies)
     assert rows.meta.commands == "joint"
     assert streamed["sent"] // 2 <= len(rows) <= streamed["sent"]
-    # the hold command is the previous feedback's joints; under load two feedbacks can share a
-    # millisecond of ``tm`` and the logger keeps the first, so allow a few rows to skip one
-    held = np.all(np.abs(rows.cmd_deg[1:] - rows.fb_deg[:-1]) < 1e-4, axis=1)
+    # the hold command is the joints of an earlier feedback: the newest of its drain, so under
+    # load (several feedbacks per drain) one some rows back; two feedbacks can share a
+    # millisecond of ``tm`` and the logger keeps the first, so a few commands hold a feedback
+    # that is not in the log. The feedbacks the commands hold never go back in time.
+    same = np.all(np.abs(rows.cmd_deg[:, None, :] - rows.fb_deg[None, :, :]) < 1e-4, axis=2)
+    earlier = np.tril(same, k=-1)[1:]
+    held = earlier.any(axis=1)
     assert held.mean() >= 0.9
+    held_row = np.where(earlier, np.arange(len(rows)), -1).max(axis=1)[held]
+    assert np.all(np.diff(held_row) >= 0)
