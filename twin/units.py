@@ -9,6 +9,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 MM_PER_M = 1000.0
+MM_PER_INCH = 25.4
+LENGTH_UNITS_MM: dict[str, float] = {"mm": 1.0, "m": MM_PER_M, "in": MM_PER_INCH}
+"""Millimetres per unit of the length units a file may be in (a mesh's ``--units``)."""
 
 
 def mm_to_m(value_mm: ArrayLike) -> NDArray[np.float64]:
@@ -19,6 +22,16 @@ def mm_to_m(value_mm: ArrayLike) -> NDArray[np.float64]:
 def m_to_mm(value_m: ArrayLike) -> NDArray[np.float64]:
     """Convert metres to millimetres (array in, float64 array out)."""
     return np.asarray(value_m, dtype=np.float64) * MM_PER_M
+
+
+def length_to_mm(value: ArrayLike, units: str) -> NDArray[np.float64]:
+    """Convert lengths in ``units`` (a key of :data:`LENGTH_UNITS_MM`) to millimetres.
+
+    Raises:
+        KeyError: unknown units (the callers check the name first).
+
+    """
+    return np.asarray(value, dtype=np.float64) * LENGTH_UNITS_MM[units]
 
 
 def deg_to_rad(value_deg: ArrayLike) -> NDArray[np.float64]:

@@ -16,6 +16,7 @@ from enum import IntEnum
 
 from twin.controller.signals import DEFAULT_SIGNALS, SignalSpec
 from twin.exceptions import InvalidInputError
+from twin.robot.booth import PartGeometry
 from twin.robot.variants import DEFAULT_VARIANT
 
 EGM_TICK_S = 0.004
@@ -330,6 +331,8 @@ class ControllerConfig:
             keep the wall clock's pace until it answers again (docs/architecture.md §6).
         brush_lag_s: set-point lag of the paint gun after a brush switch [s].
         scene: scene file under ``assets/irb52`` (``scene.xml`` = flat panel).
+        part: a mesh part in the scene in place of its own, at the part's work object (None:
+            the scene as it is; a controller that paints a mesh part puts it there itself).
         seed: seed of every random draw of the controller.
         realtime_priority: 0 = normal scheduling; 1..99 = the real-time tick thread asks the
             OS for SCHED_FIFO at this priority (Linux, needs the privilege; refused = normal).
@@ -346,6 +349,7 @@ class ControllerConfig:
     lockstep_sensor_lost_s: float | None = None
     brush_lag_s: float = 0.05
     scene: str = "scene.xml"
+    part: PartGeometry | None = None
     seed: int = 0
     realtime_priority: int = 0
 

@@ -12,9 +12,10 @@ from mujoco import rollout
 from numpy.typing import ArrayLike, NDArray
 
 from twin.controller.config import EGM_TICK_S, PHYSICS_STEP_S
-from twin.exceptions import InvalidInputError
+from twin.exceptions import FileFormatError, InvalidInputError
 from twin.paths import asset_path
 from twin.pose import Pose, compose
+from twin.robot.booth import PartGeometry, booth_spec
 
 FloatArray = NDArray[np.float64]
 JOINT_NAMES = tuple(f"joint_{i}" for i in range(1, 7))
@@ -38,16 +39,21 @@ def _as_index(addresses: NDArray[np.int64]) -> slice | NDArray[np.int64]:
 class ArmPhysics:
     """One MuJoCo model and data of the booth; name-based access to the six robot joints."""
 
-    def __init__(self, scene: str = "scene.xml") -> None:
-        """Load ``assets/irb52/<scene>``.
+    def __init__(self, scene: str = "scene.xml", part: PartGeometry | None = None) -> None:
+        """Load ``assets/irb52/<scene>``, with the mesh ``part`` in place of its own (if given).
 
         Raises:
             AssetNotFoundError: the scene does not exist.
             InvalidInputError: the scene's timestep is not 2 ms or a robot joint is missing.
+            FileFormatError: MuJoCo cannot load the scene (with a part: or has no ``wobj``
+                frame or ``workpiece`` body).
 
         """
         path: Path = asset_path("irb52", scene)
-        self.model = mujoco.MjModel.from_xml_path(str(path))
+        try:
+            self.model = booth_spec(path, part).compile()
+        except ValueError as exc:  # MuJoCo reports compile errors as ValueError
+            raise FileFormatError(str(path), None, f"MuJoCo could not compile it: {exc}") from exc
         self.data = mujoco.MjData(self.model)
         if abs(self.model.opt.timestep - PHYSICS_STEP_S) > 1e-12:
             raise InvalidInputError(f"{path}: timestep {self.model.opt.timestep} s, expected 0.002")

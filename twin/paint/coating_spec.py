@@ -121,14 +121,21 @@ def spec_for_part(part: str, target_um: float | None = None) -> CoatingSpec:
     """The coating spec part ``part`` is scored, compared, inspected and drawn to.
 
     The one lookup of a part's spec: the built-in part's (:data:`BUILT_IN_SPECS`), with NDFT
-    ``target_um`` when one is given (``--target-um``; None: the part's own).
+    ``target_um`` when one is given (``--target-um``; None: the part's own). A part of one's own
+    (a mesh part, whose NDFT its ``part.toml`` gives) has the default band and limits around
+    ``target_um``.
 
     Raises:
-        InvalidInputError: no spec for ``part`` (the message lists the parts, as an unknown
-            workpiece's does), or ``target_um`` not a finite number > 0.
+        InvalidInputError: a part that is not built in without ``target_um`` (the message lists
+            the parts, as an unknown workpiece's does), or ``target_um`` not a finite number > 0.
 
     """
     spec = BUILT_IN_SPECS.get(part)
     if spec is None:
-        raise InvalidInputError(f"unknown workpiece {part!r}; known: {', '.join(BUILT_IN_SPECS)}")
+        if target_um is None:
+            raise InvalidInputError(
+                f"unknown workpiece {part!r}; known: {', '.join(BUILT_IN_SPECS)}"
+            )
+        _positive("target_um", target_um)
+        return CoatingSpec(ndft_um=float(target_um))
     return spec.with_target(target_um)

@@ -11,6 +11,7 @@ from twin.robot.assessment import (
     joint_limit_margins_deg,
     singularity_factors,
 )
+from twin.robot.booth import PartGeometry
 from twin.robot.confdata import confdata, quadrant
 from twin.robot.frames import (
     base_from_wobj,
@@ -88,6 +89,7 @@ __all__ = [
     "IkSolution",
     "JointAssessment",
     "Kinematic",
+    "PartGeometry",
     "Reach",
     "ReachBatch",
     "ReachState",

@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from twin.exceptions import AssetNotFoundError, FileFormatError, InvalidInputError
 from twin.paths import asset_path
 from twin.pose import Pose
+from twin.robot.booth import PartGeometry, booth_spec
 from twin.robot.kinematics import joint_array
 from twin.robot.tool import DEFAULT_GUN, Tool
 from twin.robot.variants import ACTUATOR_NAMES, DEFAULT_VARIANT, JOINT_NAMES, RobotVariant
@@ -175,25 +176,43 @@ class RobotModel:
         return q
 
 
-def load_robot(scene: str = "scene.xml", variant: RobotVariant = DEFAULT_VARIANT) -> RobotModel:
-    """Load a booth scene (or the robot-only ``irb52.xml``) from ``assets/irb52``.
-
-    Args:
-        scene: file name under ``assets/irb52`` (see :data:`SCENES`), or a path (absolute or
-            with a directory part) to an MJCF file that uses the robot's names.
-        variant: robot variant to compile in.
+def scene_path(scene: str) -> Path:
+    """The file of ``scene``: a name under ``assets/irb52``, or a path with a directory part.
 
     Raises:
         AssetNotFoundError: the scene file does not exist.
-        FileFormatError: MuJoCo cannot compile it or a robot name is missing.
 
     """
     given = Path(scene)
     path = given if given.is_absolute() or len(given.parts) > 1 else asset_path("irb52", scene)
     if not path.is_file():
         raise AssetNotFoundError(f"scene {path} not found")
+    return path
+
+
+def load_robot(
+    scene: str = "scene.xml",
+    variant: RobotVariant = DEFAULT_VARIANT,
+    part: PartGeometry | None = None,
+) -> RobotModel:
+    """Load a booth scene (or the robot-only ``irb52.xml``) from ``assets/irb52``.
+
+    Args:
+        scene: file name under ``assets/irb52`` (see :data:`SCENES`), or a path (absolute or
+            with a directory part) to an MJCF file that uses the robot's names.
+        variant: robot variant to compile in.
+        part: a mesh part in place of the scene's own, at its work object (None: the scene's
+            part; :func:`twin.robot.booth.booth_spec`).
+
+    Raises:
+        AssetNotFoundError: the scene file does not exist.
+        FileFormatError: MuJoCo cannot compile it, a robot name is missing, or (with a part)
+            the scene has no ``wobj`` frame or ``workpiece`` body.
+
+    """
+    path = scene_path(scene)
+    spec = booth_spec(path, part)
     try:
-        spec = mujoco.MjSpec.from_file(str(path))
         _apply_variant(spec, variant, path)
         model = spec.compile()
     except ValueError as exc:  # MuJoCo reports parse and compile errors as ValueError
