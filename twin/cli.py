@@ -30,6 +30,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "controller",
     "rehearse",
     "paint",
+    "part",
 )
 
 # Errors whose message is shown to the user as bad input (exit 2).

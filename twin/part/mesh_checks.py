@@ -83,7 +83,7 @@ def check_mesh(
             where,
             None,
             f"vertex {first} is {_point(vertices[first])}: every coordinate must be finite "
-            f"({int((~finite).sum())} vertices are not)",
+            f"({int((~finite).sum())} of the {finite.size} vertices are not)",
         )
     vertices_mm = length_to_mm(vertices, units)
     warnings = list(_size_warnings(vertices, units, where))

@@ -9,7 +9,7 @@ aside, the new one renamed in, the old one removed.
 
 import os
 import shutil
-import tempfile
+import uuid
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -82,7 +82,7 @@ def import_part(request: ImportRequest) -> PartDefinition:
         name, Path(MESH_FILE), request.source.name, request.units, target_um, request.wobj
     )
     out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    staging = _new_folder(out, "tmp")
     try:
         write_mesh_stl(staging / MESH_FILE, checked.vertices_mm, checked.faces)
         write_text_atomic(staging / PART_FILE, part_file_text(part))
@@ -104,12 +104,19 @@ def _check_destination(out: Path, force: bool) -> None:
         )
 
 
+def _new_folder(out: Path, kind: str) -> Path:
+    """A new, uniquely named hidden folder beside ``out`` (the umask's mode, as ``mkdir``)."""
+    folder = out.parent / f".{out.name}.{os.getpid()}.{uuid.uuid4().hex[:12]}.{kind}"
+    folder.mkdir()
+    return folder
+
+
 def _move_into_place(staging: Path, out: Path, force: bool) -> None:
     """Rename ``staging`` to ``out`` (an existing ``out`` renamed aside first, then removed)."""
     if not (force and out.exists()):
         os.rename(staging, out)
         return
-    aside = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+    aside = _new_folder(out, "old")
     os.rename(out, aside / out.name)
     try:
         os.rename(staging, out)
