@@ -47,11 +47,13 @@ from twin.commands.output import (
     print_json,
     refuse_overwriting_inputs,
 )
+from twin.commands.part_option import add_part_argument, resolve_part
 from twin.commands.rws_credentials import HOW_TO_SET, add_credential_options, read_credentials
 
 if TYPE_CHECKING:
     from twin.controller import ControllerConfig, VirtualController
     from twin.controller.rws import DigestCredentials
+    from twin.part import PartDefinition
 
 DEFAULT_OUT_DIR = Path("out") / "controller"
 RWS_FILES = "rws_files"
@@ -89,7 +91,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     clock.add_argument(
         "--realtime", dest="lockstep", action="store_false", help="4 ms ticks on the wall clock"
     )
-    parser.add_argument("--part", help="workpiece to paint and score (flat_panel, box, ...)")
+    add_part_argument(parser, None, "the part to paint and score")
     parser.add_argument(
         "--target-um",
         type=float,
@@ -187,7 +189,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     from twin.exceptions import InvalidInputError
     from twin.files import write_text_atomic
     from twin.result_folder import result_folder, writable_manifest
-    from twin.robot import booth_scene
+    from twin.robot import DEFAULT_SCENE
     from twin.teach import write_recording
 
     if args.program is None:
@@ -196,7 +198,9 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         raise InvalidInputError(f"--duration-s {args.duration_s}: must be > 0")
     settings = [_signal_setting(s) for s in args.set_signal]
     robot = read_config_dir(args.config or DEFAULT_CONFIG_DIR)
-    config = robot.apply(ControllerConfig(lockstep=args.lockstep, scene=booth_scene(args.part)))
+    part = resolve_part(args.part, "controller") if args.part else None
+    scene = DEFAULT_SCENE if part is None else part.scene
+    config = robot.apply(ControllerConfig(lockstep=args.lockstep, scene=scene))
     sensor = parse_address(args.sensor) if args.sensor else None
     if sensor is None and args.config and robot.udpuc is not None:
         sensor = robot.udpuc.address
@@ -214,7 +218,9 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     interrupted = False
     with _RunSignals() as signals:
         with contextlib.ExitStack() as stack:
-            controller = _controller(stack, args, config, sensor, rws_address, credentials, out_dir)
+            controller = _controller(
+                stack, args, config, part, (sensor, rws_address), credentials, out_dir
+            )
             if trace_path is not None:
                 controller.start_tcp_trace()
             wall_start = time.perf_counter()
@@ -288,21 +294,23 @@ def _controller(
     stack: contextlib.ExitStack,
     args: argparse.Namespace,
     config: "ControllerConfig",
-    sensor: tuple[str, int] | None,
-    rws_address: tuple[str, int] | None,
+    part: "PartDefinition | None",
+    addresses: tuple[tuple[str, int] | None, tuple[str, int] | None],
     credentials: "DigestCredentials",
     out_dir: Path,
 ) -> "VirtualController":
-    """The controller, its program not started, shut down with ``stack``.
+    """The controller painting ``part``, its program not started, shut down with ``stack``.
 
-    With ``--rws`` it is a virtual IRC5 whose RWS server already serves.
+    ``addresses`` are the EGM sensor's and RWS's (None: none). With ``--rws`` it is a virtual
+    IRC5 whose RWS server already serves.
     """
     from twin.controller import VirtualController
     from twin.controller.rws import VirtualIrc5
 
+    sensor, rws_address = addresses
     if rws_address is None:
         controller = VirtualController(
-            config, program=args.program, sensor_address=sensor, part=args.part
+            config, program=args.program, sensor_address=sensor, part=part
         )
         stack.callback(controller.shutdown)
         return controller
@@ -311,7 +319,7 @@ def _controller(
     irc5 = VirtualIrc5(
         config,
         program=args.program,
-        part=args.part,
+        part=part,
         sensor_address=sensor,
         rws_host=host,
         rws_port=port,

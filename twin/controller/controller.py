@@ -40,6 +40,7 @@ from twin.controller.task import RapidTask
 from twin.controller.task_io import RobTarget, TaskIo
 from twin.controller.tcp_trace import TcpTrace
 from twin.paint.score import PaintScore
+from twin.part import PartDefinition, as_definition
 from twin.pose import Pose
 from twin.robot.tool import DEFAULT_GUN
 from twin.units import deg_to_rad, m_to_mm, rad_to_deg
@@ -59,7 +60,7 @@ class VirtualController:
         config: ControllerConfig | None = None,
         program: ProgramSource | None = None,
         sensor_address: tuple[str, int] | None = None,
-        part: str | None = None,
+        part: "str | PartDefinition | None" = None,
         home_deg: tuple[float, ...] = HOME_DEG,
     ) -> None:
         """Build the controller; motors on, program loaded but not started.
@@ -69,7 +70,9 @@ class VirtualController:
             program: ``online-teaching``, ``egm-joint``, ``egm-pose``, a ``.mod`` path or
                 module text (see :meth:`load_program`).
             sensor_address: where the EGM sensor listens (None = no EGM link).
-            part: workpiece to paint (``flat_panel``, ...) or None for no paint.
+            part: the part to paint: a built-in name (``flat_panel``, ...), a part folder or a
+                mesh file (``twin.part``), or its definition; None for no paint. A mesh part
+                is put in the scene at its work object unless ``config.part`` says otherwise.
             home_deg: start joints [deg].
 
         Raises:
@@ -83,12 +86,17 @@ class VirtualController:
         self.events = EventLog()
         self.signals = SignalTable(config.signals)
         self.clock = LockstepClock() if config.lockstep else RealtimeClock()
-        self.physics = ArmPhysics(config.scene)
+        definition = None if part is None else as_definition(part)
+        self._part = definition
+        booth = config.part
+        if booth is None and definition is not None:
+            booth = definition.geometry
+        self.physics = ArmPhysics(config.scene, booth)
         q0 = deg_to_rad(home_deg)
         self.physics.reset(q0)
         link = RobotEndpoint(sensor_address) if sensor_address is not None else None
         part_frame = _site_pose(self.physics, "wobj")
-        self.gun = GunPaint(_deposition(part), DEFAULT_GUN, part_frame, config.brush_lag_s)
+        self.gun = GunPaint(_deposition(definition), DEFAULT_GUN, part_frame, config.brush_lag_s)
         self.deposition = self.gun.deposition
         self.panel = Panel()
         self.task = RapidTask(self.signals, self.events)
@@ -360,6 +368,8 @@ class VirtualController:
             ControllerStateError: the controller paints no part.
 
         """
+        if self._part is not None:
+            target_um = self._part.resolved_target_um(target_um)
         with self._lock:
             self.motion.deposit_paint()
             return self.gun.score(target_um, self.motion.counts, self.config.seed)
@@ -371,12 +381,11 @@ def _site_pose(physics: ArmPhysics, site: str) -> Pose:
     return Pose(tuple(m_to_mm(pos_m).tolist()), tuple(quat.tolist()))  # type: ignore[arg-type]
 
 
-def _deposition(part: str | None) -> "Deposition | None":
-    """The film of workpiece ``part`` with the bundled brushes (None: no part is painted)."""
+def _deposition(part: "PartDefinition | None") -> "Deposition | None":
+    """The film of ``part`` with the bundled brushes (None: no part is painted)."""
     if part is None:
         return None
     from twin.paint.brushes import load_brush_table
     from twin.paint.deposition import Deposition
-    from twin.paint.workpieces import load_workpiece
 
-    return Deposition(load_workpiece(part), load_brush_table())
+    return Deposition(part.workpiece(), load_brush_table())

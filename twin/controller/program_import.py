@@ -16,6 +16,7 @@ from twin.controller.config import ControllerConfig
 from twin.controller.program_run import ProgramRun, run_program_score
 from twin.controller.programs import ModuleText
 from twin.exceptions import TwinError
+from twin.part import PartDefinition
 from twin.text_input import read_text_file
 
 DEFAULT_IMPORT_MAX_S = 3600.0
@@ -28,7 +29,7 @@ class ProgramImportError(TwinError):
 
 def import_program(
     paths: Sequence[str | os.PathLike[str]],
-    part: str = "flat_panel",
+    part: "str | PartDefinition" = "flat_panel",
     config: ControllerConfig | None = None,
     max_s: float = DEFAULT_IMPORT_MAX_S,
 ) -> ProgramRun:
@@ -40,7 +41,7 @@ def import_program(
         FileFormatError: a file cannot be read as text.
         RapidError: a module does not parse (file:line:col).
         RapidProgramError: an instruction the controller does not run (file:line:col).
-        InvalidInputError: unknown part.
+        InvalidInputError: unknown part (a built-in name, part folder or mesh file).
         ProgramImportError: the program stopped with an error or did not end within ``max_s``.
 
     """

@@ -16,8 +16,8 @@ from twin.controller.controller import VirtualController
 from twin.controller.event_log import Event
 from twin.controller.programs import ProgramSource
 from twin.paint.score import PaintScore
+from twin.part import PartDefinition, as_definition
 from twin.pose import Pose
-from twin.robot import booth_scene
 from twin.teach.recording import Recording
 
 FloatArray = NDArray[np.float64]
@@ -70,7 +70,7 @@ class ProgramRun:
 
 def run_program_score(
     program: ProgramSource | Path,
-    part: str = "flat_panel",
+    part: "str | PartDefinition" = "flat_panel",
     target_um: float | None = None,
     config: ControllerConfig | None = None,
     max_s: float = 3600.0,
@@ -87,7 +87,8 @@ def run_program_score(
 
     Args:
         program: module file, ``online-teaching``/``egm-joint``/``egm-pose`` or module texts.
-        part: workpiece name of ``twin.paint`` (``flat_panel``, ``box``, ``curved_panel``).
+        part: the part: a built-in name (``flat_panel``, ``box``, ``curved_panel``), a part
+            folder or a mesh file (``twin.part``), or its definition; the run is in its booth.
         target_um: target dry-film thickness [um] (None: the part's coating spec NDFT).
         config: controller configuration (lockstep is forced on).
         max_s: longest controller time to run [s].
@@ -99,11 +100,13 @@ def run_program_score(
         RapidError: the program does not parse (file:line:col).
         RapidProgramError: an unsupported instruction (file:line:col).
         InvalidInputError: unknown program name or part.
+        FileFormatError: a bad part folder or mesh file.
 
     """
-    settings = replace(config or ControllerConfig(scene=booth_scene(part)), lockstep=True)
+    definition = as_definition(part)
+    settings = replace(config or ControllerConfig(scene=definition.scene), lockstep=True)
     source = str(program) if isinstance(program, Path) else program
-    controller = VirtualController(settings, program=source, part=part)
+    controller = VirtualController(settings, program=source, part=definition)
     max_ticks = round(max_s / EGM_TICK_S)
     try:
         controller.start()

@@ -18,7 +18,13 @@ from twin.part.mesh_file import MESH_SUFFIXES, read_mesh_file
 from twin.part.paint_mask import painted_faces
 from twin.part.part_file import PART_FILE, PART_FORMAT, read_part_file
 from twin.part.part_import import ImportRequest, import_part
-from twin.part.resolve import is_builtin_part, load_part, part_definition, unknown_part_message
+from twin.part.resolve import (
+    as_definition,
+    is_builtin_part,
+    load_part,
+    part_definition,
+    unknown_part_message,
+)
 
 __all__ = [
     "DEFAULT_MESH_CELL_MM",
@@ -31,6 +37,7 @@ __all__ = [
     "ImportRequest",
     "PartDefinition",
     "PartInfo",
+    "as_definition",
     "import_part",
     "is_builtin_part",
     "load_part",

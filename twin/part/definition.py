@@ -9,15 +9,18 @@ has a triangle mesh in mm in its work-object frame and is placed, in the flat-pa
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 from numpy.typing import NDArray
 
 from twin.paint import DEFAULT_CELL_MM, Workpiece, load_workpiece
 from twin.paint.coating_spec import CoatingSpec, spec_for_part
 from twin.pose import Pose
 from twin.robot import DEFAULT_SCENE, PartGeometry, booth_scene, load_robot
+
+if TYPE_CHECKING:
+    import trimesh
 
 DEFAULT_WOBJ = Pose((1200.0, 500.0, 300.0), (0.5, 0.5, -0.5, -0.5))
 """The work object of a mesh part given without one: the flat panel's (``scene.xml``'s ``wobj``
@@ -47,7 +50,7 @@ class PartDefinition:
     name: str
     target_um: float
     scene: str
-    mesh: trimesh.Trimesh | None = None
+    mesh: "trimesh.Trimesh | None" = None
     placement: Pose | None = None
     painted_faces: NDArray[np.bool_] | None = None
     folder: Path | None = None
@@ -121,6 +124,8 @@ def mesh_definition(
     warnings: tuple[str, ...] = (),
 ) -> PartDefinition:
     """The definition of a mesh part (checked arrays, see :mod:`twin.part.mesh_checks`)."""
+    import trimesh  # here: importing it takes a second, and a built-in part needs no mesh
+
     mesh = trimesh.Trimesh(vertices_mm, faces, process=False)
     return PartDefinition(
         name,

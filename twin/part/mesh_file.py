@@ -11,7 +11,6 @@ import struct
 from pathlib import Path
 
 import numpy as np
-import trimesh
 from numpy.typing import NDArray
 
 from twin.exceptions import FileFormatError
@@ -47,6 +46,7 @@ def read_mesh_file(path: str | os.PathLike[str]) -> tuple[NDArray[np.float64], N
         )
     with open(file, "rb"):  # an unreadable file is an OSError, not a format problem
         pass
+    import trimesh  # here: importing it takes a second, and most commands need no mesh
     try:
         scene = trimesh.load_scene(str(file), process=False)
     except Exception as exc:  # trimesh's parsers raise what their format's library raises
@@ -86,5 +86,7 @@ def write_mesh_stl(
     path: str | os.PathLike[str], vertices_mm: NDArray[np.float64], faces: NDArray[np.int64]
 ) -> Path:
     """Write the mesh as binary STL [mm], atomically (temp file + rename)."""
+    import trimesh
+
     mesh = trimesh.Trimesh(vertices_mm, faces, process=False)
     return write_bytes_atomic(path, mesh.export(file_type="stl"))

@@ -69,6 +69,16 @@ def part_definition(spec: str) -> PartDefinition:
     raise InvalidInputError(unknown_part_message(spec))
 
 
+def as_definition(part: "str | PartDefinition") -> PartDefinition:
+    """``part`` itself when it is a definition, else :func:`part_definition` of the string.
+
+    Raises:
+        InvalidInputError, FileFormatError, OSError: as :func:`part_definition`.
+
+    """
+    return part if isinstance(part, PartDefinition) else part_definition(part)
+
+
 def load_part(spec: str, cell_mm: float | None = None) -> Workpiece:
     """The workpiece of part ``spec`` (a name, a folder or a mesh file), meshed at ``cell_mm``.
 

@@ -14,6 +14,7 @@ from twin.controller.controller import VirtualController
 from twin.controller.rws.controller_backend import ControllerBackend
 from twin.controller.rws.digest import DigestCredentials
 from twin.controller.rws.server import RwsConfig, RwsServer
+from twin.part import PartDefinition
 
 LOOPBACK = "127.0.0.1"
 
@@ -30,7 +31,7 @@ class VirtualIrc5:
         self,
         config: ControllerConfig | None = None,
         program: str | None = None,
-        part: str | None = None,
+        part: "str | PartDefinition | None" = None,
         sensor_address: tuple[str, int] | None = None,
         *,
         rws_host: str = LOOPBACK,
@@ -45,7 +46,8 @@ class VirtualIrc5:
             config: the controller configuration (thesis profile by default).
             program: ``online-teaching``, ``egm-joint``, ``egm-pose``, a ``.mod`` path, or None
                 (no program: load one over RWS).
-            part: workpiece to paint (``flat_panel``, ...) or None for no paint.
+            part: the part to paint (a built-in name, a part folder, a mesh file, or its
+                definition) or None for no paint.
             sensor_address: where the EGM sensor listens (None = no EGM link).
             rws_host: address RWS binds.
             rws_port: RWS TCP port; 0 picks a free one (see :attr:`base_url`).
