@@ -15,6 +15,7 @@ from twin.commands.output import (
     format_table,
     print_json,
 )
+from twin.commands.part_option import add_part_argument, resolve_part
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -46,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=DEFAULT_TOL_S,
         help="brush-event timing and duration limit [s]",
     )
-    parser.add_argument("--part", help="replay both on this workpiece and compare the scores")
+    add_part_argument(parser, None, "replay both on this part and compare the scores")
     parser.add_argument(
         "--target-um",
         type=float,
@@ -83,7 +84,7 @@ def _compare(args: argparse.Namespace) -> int:
         b,
         tol_mm=args.tol_mm,
         tol_deg=args.tol_deg,
-        part=args.part,
+        part=None if args.part is None else resolve_part(args.part, "compare"),
         tol_s=args.tol_s,
         tol_coverage_pct=args.tol_coverage_pct,
         tol_dft_pct=args.tol_dft_pct,

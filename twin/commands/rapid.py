@@ -15,6 +15,7 @@ from twin.commands.output import (
     print_json,
     refuse_overwriting_inputs,
 )
+from twin.commands.part_option import add_part_argument, resolve_part
 from twin.text_input import read_text_file
 
 if TYPE_CHECKING:
@@ -121,9 +122,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="io style: switch the gun this long before the stroke's ends (TriggIO \\Time)",
     )
-    build.add_argument(
-        "--part", default="flat_panel", help="workpiece of the --json score check (flat_panel)"
-    )
+    add_part_argument(build, "flat_panel", "the part of the --json score check")
     build.add_argument(
         "--no-check",
         action="store_true",
@@ -143,7 +142,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     imp.add_argument("files", nargs="+", type=Path, metavar="PROGRAM.mod")
     imp.add_argument("-o", "--output", type=Path, required=True, metavar="REC.csv")
-    imp.add_argument("--part", default="flat_panel", help="workpiece painted (flat_panel)")
+    add_part_argument(imp, "flat_panel", "the part painted")
     add_json_flag(imp)
     imp.set_defaults(handler=run_import)
 
@@ -266,7 +265,7 @@ def _score_delta(
             arcs=config.arcs and config.trigger is None,
         )
         built = build_program(recording, paint, brushes=brushes, source=args.recording.name)
-    return check_program(built, recording, args.part).to_dict()
+    return check_program(built, recording, resolve_part(args.part, "rapid")).to_dict()
 
 
 def run_import(args: argparse.Namespace) -> int:
@@ -278,7 +277,7 @@ def run_import(args: argparse.Namespace) -> int:
         args.output, "--output", {f"PROGRAM {i + 1}": f for i, f in enumerate(args.files)}
     )
     try:
-        run = import_program(args.files, args.part)
+        run = import_program(args.files, resolve_part(args.part, "rapid"))
     except ProgramImportError as exc:
         print(f"twin rapid import: {exc}", file=sys.stderr)
         return EXIT_CHECK_FAILED

@@ -1,15 +1,16 @@
 """``twin rehearse SCENARIO``: teach, build, run on the virtual controller, score, write files.
 
-``twin rehearse SCENARIO [--out DIR] [--seed N] [--realtime] [--headless] [--short] [--json]``
-runs a scenario (a name in ``scenarios/`` or a script path; see :mod:`twin.rehearsal.scenarios`)
-and writes ``recording.csv``, ``program.mod``, ``score.json``, ``session.rrd`` and ``dft.png``
-into the result folder ``DIR`` (default ``out/SCENARIO``; ``manifest.json`` says when they are
-all written, docs/architecture.md §5), then prints the score table (which says whether the
-score comes from the controller run or a replay) and the scenario's own tables; ``--json``
-prints one JSON object instead. Long stages report their progress on stderr. Without
-``--headless``, rerun's viewer is started on ``session.rrd`` when a display is available.
-Exit 0 when the scenario's check passed, 1 when it did not (e.g. the program stopped on an
-error), 2 on bad input.
+``twin rehearse SCENARIO [--part PART] [--out DIR] [--seed N] [--realtime] [--headless] [--short]
+[--json]`` runs a scenario (a name in ``scenarios/`` or a script path; see
+:mod:`twin.rehearsal.scenarios`), painting ``--part`` instead of its own part (in that part's
+booth) when given, and writes ``recording.csv``, ``program.mod``, ``score.json``,
+``session.rrd`` and ``dft.png`` into the result folder ``DIR`` (default ``out/SCENARIO``;
+``manifest.json`` says when they are all written, docs/architecture.md §5), then prints the
+score table (which says whether the score comes from the controller run or a replay) and the
+scenario's own tables; ``--json`` prints one JSON object instead. Long stages report their
+progress on stderr. Without ``--headless``, rerun's viewer is started on ``session.rrd`` when
+a display is available. Exit 0 when the scenario's check passed, 1 when it did not (e.g. the
+program stopped on an error), 2 on bad input.
 """
 
 import argparse
@@ -26,6 +27,7 @@ from twin.commands.output import (
     output_folder,
     print_json,
 )
+from twin.commands.part_option import add_part_argument, resolve_part
 
 
 def register(subparsers: Any) -> None:
@@ -46,6 +48,7 @@ def register(subparsers: Any) -> None:
         metavar="SCENARIO",
         help="a scenario name in scenarios/ (e.g. offline_flat_panel) or a script path",
     )
+    add_part_argument(parser, None, "paint this part instead of the scenario's")
     parser.add_argument("--out", help="folder for the five files (default out/SCENARIO)")
     parser.add_argument("--seed", type=int, help="seed of every random draw (default: scenario)")
     parser.add_argument(
@@ -111,11 +114,13 @@ def run_rehearse(args: argparse.Namespace) -> int:
     from twin.rehearsal import RehearsalOptions, load_scenario, write_rehearsal
     from twin.result_folder import writable_manifest
 
+    if args.part is not None:
+        resolve_part(args.part, "rehearse")  # an unknown part is refused before the run
     name, rehearse, _ = load_scenario(args.scenario)
     out = output_folder(args.out or Path("out") / name, "--out")
     writable_manifest(out)  # a folder the twin may not write is refused before the run
     options = RehearsalOptions(
-        seed=args.seed, realtime=args.realtime, short=args.short, progress=True
+        seed=args.seed, realtime=args.realtime, short=args.short, progress=True, part=args.part
     )
     print(f"twin rehearse: running {name} ...", file=sys.stderr)
     rehearsal = rehearse(options)

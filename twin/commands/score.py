@@ -22,6 +22,7 @@ from twin.commands.output import (
     print_json,
     refuse_overwriting_inputs,
 )
+from twin.commands.part_option import add_part_argument, resolve_part
 
 if TYPE_CHECKING:
     from twin.compare.scores import ReplayScore
@@ -29,8 +30,7 @@ if TYPE_CHECKING:
     from twin.paint import Workpiece
     from twin.paint.measured import MeasuredComparison
     from twin.paint.measured_file import MeasuredFile
-
-DEFAULT_CELL_MM = 2.0
+    from twin.part import PartDefinition
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -47,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "recording", metavar="RECORDING.csv|PROGRAM.mod", help="Recording CSV v1 or RAPID module"
     )
-    parser.add_argument("--part", default="flat_panel", help="workpiece name (default flat_panel)")
+    add_part_argument(parser, "flat_panel", "the part painted")
     parser.add_argument(
         "--target-um",
         type=float,
@@ -56,7 +56,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--brushes", default=None, help="brush table TOML (default: bundled)")
     parser.add_argument(
-        "--cell-mm", type=float, default=DEFAULT_CELL_MM, help="cell size [mm] (default 2)"
+        "--cell-mm",
+        type=float,
+        default=None,
+        help="cell size [mm] (default 2; a mesh part's 5)",
     )
     parser.add_argument(
         "--seed",
@@ -91,8 +94,7 @@ def run_score(args: argparse.Namespace) -> int:
     """Handler of ``twin score``."""
     from twin.compare.scores import replay_score
     from twin.files import write_text_atomic
-    from twin.paint import load_brush_table, load_workpiece, score_table_rows
-    from twin.paint.coating_spec import spec_for_part
+    from twin.paint import load_brush_table, score_table_rows
     from twin.paint.inspection import inspect_film
     from twin.paint.measured import measured_table_rows
     from twin.teach.recording import read_recording
@@ -101,16 +103,17 @@ def run_score(args: argparse.Namespace) -> int:
     refuse_overwriting_inputs(args.out, "--out", inputs)
     refuse_overwriting_inputs(args.measured_png, "--measured-png", inputs)
     measured = _read_measured(args)
+    part = resolve_part(args.part, "score")
+    spec = part.coating_spec(args.target_um)
     if args.recording.lower().endswith(".mod"):
-        result: ReplayScore | ProgramRun = _run_program(args)
-        workpiece = load_workpiece(args.part)  # meshed as the controller meshes it
+        result: ReplayScore | ProgramRun = _run_program(args, part)
+        workpiece = part.workpiece()  # meshed as the controller meshes it
     else:
         recording = read_recording(args.recording)
-        workpiece = load_workpiece(args.part, args.cell_mm)
+        workpiece = part.workpiece(args.cell_mm)
         brushes = load_brush_table(args.brushes)
-        result = replay_score(recording, workpiece, brushes, args.target_um, args.seed)
+        result = replay_score(recording, workpiece, brushes, spec.ndft_um, args.seed)
     score = result.score
-    spec = spec_for_part(workpiece.name, args.target_um)
     inspection = inspect_film(workpiece, result.dft_um, spec, score.seed)
     data = {**score.to_dict(), "inspection": inspection.to_dict()}
     rows = score_table_rows(score)
@@ -185,7 +188,7 @@ def _compare_measured(
     return comparison, png
 
 
-def _run_program(args: argparse.Namespace) -> "ProgramRun":
+def _run_program(args: argparse.Namespace, part: "PartDefinition") -> "ProgramRun":
     """Run a RAPID module on the lockstep virtual controller: its paint score and film.
 
     Raises:
@@ -194,10 +197,10 @@ def _run_program(args: argparse.Namespace) -> "ProgramRun":
     from twin.controller import ControllerConfig, run_program_score
     from twin.exceptions import TwinError
 
-    if args.brushes is not None or args.cell_mm != DEFAULT_CELL_MM:
+    if args.brushes is not None or args.cell_mm is not None:
         raise TwinError("--brushes and --cell-mm apply to recordings; a program uses the scene's")
     config = None if args.seed is None else ControllerConfig(seed=args.seed)
-    run = run_program_score(args.recording, part=args.part, target_um=args.target_um, config=config)
+    run = run_program_score(args.recording, part=part, target_um=args.target_um, config=config)
     if not run.completed:
         raise TwinError(f"{args.recording}: program stopped: {run.error}")
     return run

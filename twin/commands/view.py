@@ -31,8 +31,10 @@ from twin.commands.output import (
     print_json,
     refuse_overwriting_inputs,
 )
+from twin.commands.part_option import add_part_argument, resolve_part
 
 if TYPE_CHECKING:
+    from twin.part import PartDefinition
     from twin.teach.recording import Recording
     from twin.viewer import ReplayResult
 
@@ -53,7 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=__doc__.splitlines()[0],
     )
     parser.add_argument("file", metavar="FILE", help="a session .rrd, or a recording CSV v1")
-    parser.add_argument("--part", help="workpiece to replay a recording on (recordings only)")
+    add_part_argument(parser, None, "the part to replay a recording on (recordings only)")
     parser.add_argument("-o", "--out", help="the .rrd to write (default: FILE with .rrd)")
     parser.add_argument("--png", help="also write the final DFT map with its colour scale here")
     parser.add_argument(
@@ -171,12 +173,13 @@ def _build(args: argparse.Namespace, recording_path: Path, out: Path) -> int:
     for option, path in outputs.items():
         refuse_overwriting_inputs(path, option, {"recording": recording_path})
     recording = read_recording(recording_path)
+    part = resolve_part(args.part, "view")
     output_file(out, "--out")
     for option, path in (("--png", args.png), ("--snapshot", args.snapshot)):
         if path:
             output_file(path, option)
     with SessionLog(out) as session:
-        result = log_recording(session, recording, args.part, target_um=args.target_um)
+        result = log_recording(session, recording, part, target_um=args.target_um)
     if args.png:
         score = result.score
         write_dft_png(
@@ -196,7 +199,7 @@ def _build(args: argparse.Namespace, recording_path: Path, out: Path) -> int:
         "reach_warnings": result.reach_warnings,
     }
     if args.snapshot:
-        facts.update(_snapshot(args, recording, result))
+        facts.update(_snapshot(args, recording, result, part))
     if args.json:
         print_json({**facts, "score": result.score.to_dict()})
     else:
@@ -212,7 +215,10 @@ def _build(args: argparse.Namespace, recording_path: Path, out: Path) -> int:
 
 
 def _snapshot(
-    args: argparse.Namespace, recording: "Recording", result: "ReplayResult"
+    args: argparse.Namespace,
+    recording: "Recording",
+    result: "ReplayResult",
+    part: "PartDefinition",
 ) -> dict[str, object]:
     """Render the still of ``--snapshot``; returns its facts (path, pose time and source)."""
     from twin.robot import get_variant
@@ -240,6 +246,8 @@ def _snapshot(
         tcp_path_mm=recording.pos_mm,
         tcp_brush=recording.brush,
         wobj=recording.meta.wobj,
+        scene=part.scene,
+        part=part.geometry,
         variant=get_variant(recording.meta.robot),
         width_px=width_px,
         height_px=height_px,

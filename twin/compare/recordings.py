@@ -49,8 +49,9 @@ from twin.compare.tolerances import (
     DEFAULT_TOL_S,
     Tolerances,
 )
-from twin.paint import BrushTable, Workpiece, load_brush_table, load_workpiece
+from twin.paint import BrushTable, Workpiece, load_brush_table
 from twin.paint.coating_spec import spec_for_part
+from twin.part import PartDefinition, as_definition
 from twin.teach.recording import Recording
 
 
@@ -174,7 +175,7 @@ def compare_recordings(
     b: Recording,
     tol_mm: float = DEFAULT_TOL_MM,
     tol_deg: float = DEFAULT_TOL_DEG,
-    part: str | Workpiece | None = None,
+    part: "str | PartDefinition | Workpiece | None" = None,
     *,
     tol_s: float = DEFAULT_TOL_S,
     tol_coverage_pct: float = DEFAULT_TOL_COVERAGE_PCT,
@@ -190,7 +191,8 @@ def compare_recordings(
         b: the recording checked against it.
         tol_mm: DTW position limit [mm].
         tol_deg: orientation limit [deg].
-        part: a workpiece name or object to replay both on and compare scores; None skips it.
+        part: the part to replay both on and compare scores (a built-in name, a part folder
+            or mesh file, its definition, or a workpiece); None skips it.
         tol_s: brush-event timing and duration limit [s].
         tol_coverage_pct: coverage difference limit [percentage points].
         tol_dft_pct: mean-DFT difference limit [% of ``target_um``].
@@ -224,9 +226,13 @@ def compare_recordings(
     scores: tuple[ScoreDelta, ...] = ()
     part_name = target_dft_um = None
     if part is not None:
-        workpiece = load_workpiece(part) if isinstance(part, str) else part
+        if isinstance(part, Workpiece):
+            workpiece, target_dft_um = part, spec_for_part(part.name, target_um).ndft_um
+        else:
+            definition = as_definition(part)
+            workpiece = definition.workpiece()
+            target_dft_um = definition.resolved_target_um(target_um)
         table = brushes or load_brush_table()
-        target_dft_um = spec_for_part(workpiece.name, target_um).ndft_um
         scores = score_deltas(
             replay_score(a, workpiece, table, target_dft_um).score,
             replay_score(b, workpiece, table, target_dft_um).score,

@@ -47,6 +47,7 @@ def read_mesh_file(path: str | os.PathLike[str]) -> tuple[NDArray[np.float64], N
     with open(file, "rb"):  # an unreadable file is an OSError, not a format problem
         pass
     import trimesh  # here: importing it takes a second, and most commands need no mesh
+
     try:
         scene = trimesh.load_scene(str(file), process=False)
     except Exception as exc:  # trimesh's parsers raise what their format's library raises

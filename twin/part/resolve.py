@@ -29,7 +29,7 @@ MESH_UNITS = "mm"
 def unknown_part_message(spec: str) -> str:
     """What ``--part`` accepts, for an unknown part ``spec``."""
     return (
-        f"part {spec!r}: not a built-in part ({', '.join(WORKPIECES)}), a part folder (a "
+        f"unknown workpiece {spec!r}; known: {', '.join(WORKPIECES)}; or a part folder (a "
         f"folder with {PART_FILE}, as `twin part import` writes) or a mesh file in mm "
         f"({', '.join(MESH_SUFFIXES)})"
     )

@@ -11,7 +11,7 @@ from pathlib import Path
 from twin.exceptions import TwinError
 from twin.rehearsal.pipeline import Stage, rehearse_recording, teaching_events
 from twin.rehearsal.result import Rehearsal, RehearsalOptions
-from twin.robot import DEFAULT_GUN, DEFAULT_VARIANT, load_robot
+from twin.robot import DEFAULT_GUN, DEFAULT_VARIANT
 from twin.teach import (
     OfflineRecorder,
     OfflineResult,
@@ -53,7 +53,7 @@ class OfflineTeaching:
     def teach(self, options: RehearsalOptions) -> OfflineResult:
         """Run the teaching session (lockstep, or paced by the wall clock with ``realtime``)."""
         seed = options.seed_or(self.seed)
-        wobj = load_robot(self.stage.scene).T_base_wobj()
+        _, wobj = self.stage.for_options(options).booth()
         script = (
             self.script
             if isinstance(self.script, StrokeScript)
@@ -82,7 +82,7 @@ class OfflineTeaching:
             self.name,
             self.title,
             result.recording,
-            self.stage,
+            self.stage.for_options(options),
             options.seed_or(self.seed),
             events=teaching_events(result.events),
             facts={"teaching": result.summary()},

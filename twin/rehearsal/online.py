@@ -14,7 +14,7 @@ from twin.exceptions import TwinError
 from twin.rehearsal.online_rig import LinkFaults, online_rig
 from twin.rehearsal.pipeline import Stage, rehearse_recording, teaching_events
 from twin.rehearsal.result import Rehearsal, RehearsalOptions
-from twin.robot import DEFAULT_GUN, DEFAULT_VARIANT, load_robot
+from twin.robot import DEFAULT_GUN, DEFAULT_VARIANT
 from twin.teach import (
     EgmFrames,
     OnlineConfig,
@@ -68,7 +68,8 @@ class OnlineTeaching:
         script = self.script if isinstance(self.script, StrokeScript) else None
         script = script or load_stroke_script(self.script)  # type: ignore[arg-type]
         operator = SimulatedOperator(script, seed)
-        wobj = load_robot(self.stage.scene).T_base_wobj()
+        stage = self.stage.for_options(options)
+        part, wobj = stage.booth()
         meta = RecordingMeta.taught(wobj, f"rehearsal {self.name}: sim:{script.name} online", seed)
         checker = (
             None
@@ -78,7 +79,7 @@ class OnlineTeaching:
         faults = self.faults
         if faults is not None and options.seed is not None:
             faults = LinkFaults(faults.to_sensor, faults.to_controller, seed)
-        with online_rig(self.stage.scene, wobj, seed, options.realtime, faults) as rig:
+        with online_rig(stage.scene, wobj, seed, options.realtime, faults, part.geometry) as rig:
             session = OnlineSession(
                 operator,
                 meta,
@@ -124,7 +125,7 @@ class OnlineTeaching:
             self.name,
             self.title,
             result.recording,
-            self.stage,
+            self.stage.for_options(options),
             options.seed_or(self.seed),
             events=teaching_events(result.events, prefix="online"),
             facts={"teaching": result.summary(), "link": link},

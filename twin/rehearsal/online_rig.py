@@ -19,6 +19,7 @@ from twin.controller import EGM_TICK_S, ControllerConfig, VirtualController
 from twin.controller.rws import VirtualIrc5
 from twin.pose import Pose
 from twin.rehearsal.progress import Progress
+from twin.robot import PartGeometry
 from twin.teach import OnlineResult, OnlineSession, RwsProgramLink
 
 LOOPBACK = "127.0.0.1"
@@ -93,11 +94,17 @@ class OnlineRig:
 
 @contextlib.contextmanager
 def online_rig(
-    scene: str, wobj: Pose, seed: int, realtime: bool, faults: LinkFaults | None = None
+    scene: str,
+    wobj: Pose,
+    seed: int,
+    realtime: bool,
+    faults: LinkFaults | None = None,
+    part: PartGeometry | None = None,
 ) -> Iterator[OnlineRig]:
     """Start the controller (Online Teaching program), RWS, the sensor and the proxy.
 
-    ``wobj`` (the work object in the robot base frame) is written into the program.
+    ``wobj`` (the work object in the robot base frame) is written into the program; ``part``
+    (a mesh part) is put in the scene.
     """
     with contextlib.ExitStack() as stack:
         sensor = stack.enter_context(SensorEndpoint(LOOPBACK, 0))
@@ -109,7 +116,7 @@ def online_rig(
             )
             stack.enter_context(proxy)
             controller_target = proxy.address
-        config = ControllerConfig(scene=scene, seed=seed, lockstep=not realtime)
+        config = ControllerConfig(scene=scene, part=part, seed=seed, lockstep=not realtime)
         if proxy is not None:
             config = replace(config, lockstep_reply_timeout_s=PROXY_WAIT_S)
         irc5 = stack.enter_context(

@@ -7,13 +7,14 @@ and the events of both stages for the session log.
 """
 
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
-from twin.paint import load_workpiece
-from twin.paint.coating_spec import spec_for_part
+from twin.part import PartDefinition, part_definition
+from twin.pose import Pose
 from twin.rehearsal.program import run_program
-from twin.rehearsal.result import Rehearsal, SessionEvent, Table
+from twin.rehearsal.result import Rehearsal, RehearsalOptions, SessionEvent, Table
+from twin.robot import booth_scene, load_robot
 from twin.teach.program_build import BuildConfig, build_program
 from twin.teach.recording import Recording
 from twin.teach.recording_events import RecorderEvent
@@ -35,6 +36,26 @@ class Stage:
     part: str = "flat_panel"
     target_um: float | None = None
     build: BuildConfig = field(default_factory=BuildConfig)
+
+    def for_options(self, options: RehearsalOptions) -> "Stage":
+        """The stage itself, or with ``options.part`` painted instead, in that part's booth.
+
+        The scenario's target was its own part's: the other part is painted to its own NDFT.
+        """
+        if options.part is None or options.part == self.part:
+            return self
+        scene = booth_scene(options.part)
+        return replace(self, part=options.part, scene=scene, target_um=None)
+
+    def booth(self) -> tuple[PartDefinition, Pose]:
+        """The part's definition and the work object of the booth (robot base frame).
+
+        Raises:
+            InvalidInputError, FileFormatError, OSError: an unknown or bad part.
+
+        """
+        part = part_definition(self.part)
+        return part, load_robot(self.scene, part=part.geometry).T_base_wobj()
 
 
 def teaching_events(
@@ -73,12 +94,14 @@ def rehearse_recording(
 
     """
     program = build_program(recording, stage.build, source=name)
-    workpiece = load_workpiece(stage.part)
-    target_um = spec_for_part(workpiece.name, stage.target_um).ndft_um
+    part = part_definition(stage.part)
+    workpiece = part.workpiece()
+    target_um = part.resolved_target_um(stage.target_um)
     run = run_program(
         program,
         recording,
         workpiece,
+        part=part,
         scene=stage.scene,
         target_um=target_um,
         seed=seed,

@@ -24,6 +24,7 @@ from twin.controller import (
     run_program_score,
 )
 from twin.paint import PaintScore, Workpiece, load_brush_table
+from twin.part import PartDefinition
 from twin.pose import Pose
 from twin.rehearsal.progress import Progress
 from twin.rehearsal.result import SessionEvent
@@ -110,6 +111,7 @@ def run_program(
     recording: Recording,
     workpiece: Workpiece,
     *,
+    part: PartDefinition,
     scene: str,
     target_um: float,
     seed: int,
@@ -123,7 +125,8 @@ def run_program(
         program: the generated program (all its modules, named as the files a rehearsal
             writes: ``program.mod`` and the part modules beside it).
         recording: the recording it was built from (metadata; the replay fallback).
-        workpiece: the part the scene holds.
+        workpiece: the part's workpiece (scored by the replay fallback).
+        part: the part the controller paints (a mesh part is put in the scene).
         scene: booth scene file under ``assets/irb52``.
         target_um: target DFT [um].
         seed: seed of the controller and of the score.
@@ -142,7 +145,7 @@ def run_program(
     try:
         run = run_program_score(
             modules,
-            workpiece.name,
+            part,
             target_um,
             config,
             MAX_RUN_FACTOR * duration_s + 60.0,

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from twin.compare.scores import replay_score
 from twin.controller import ControllerConfig, ModuleText, run_program_score
 from twin.controller.event_log import CODE_CORNER_PATH_FAILURE
-from twin.paint import load_brush_table, load_workpiece
+from twin.paint import load_brush_table
+from twin.part import PartDefinition, as_definition
 from twin.teach.program_build import BuiltProgram, program_file_names
 from twin.teach.recording import Recording
 
@@ -53,7 +54,7 @@ class ScoreCheck:
 def check_program(
     built: BuiltProgram,
     recording: Recording,
-    part: str = "flat_panel",
+    part: "str | PartDefinition" = "flat_panel",
     target_um: float | None = None,
     config: ControllerConfig | None = None,
 ) -> ScoreCheck:
@@ -74,10 +75,12 @@ def check_program(
         )
     )
     duration_s = float(recording.t_s[-1] - recording.t_s[0])
+    definition = as_definition(part)
     run = run_program_score(
-        modules, part, target_um, config, max_s=MAX_RUN_FACTOR * duration_s + 60.0
+        modules, definition, target_um, config, max_s=MAX_RUN_FACTOR * duration_s + 60.0
     )
-    replay = replay_score(recording, load_workpiece(part), load_brush_table(), target_um).score
+    target = definition.resolved_target_um(target_um)
+    replay = replay_score(recording, definition.workpiece(), load_brush_table(), target).score
     ran, taught = run.score, replay
     mean_pct = (
         100.0 * (ran.dft_mean_um - taught.dft_mean_um) / taught.dft_mean_um

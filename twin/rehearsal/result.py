@@ -27,6 +27,8 @@ class RehearsalOptions:
             a real tracker; otherwise lockstep (simulated time, as fast as the machine allows).
         short: the scenario's shorter variant (fewer passes or settings; used by the tests).
         progress: report long stages on stderr.
+        part: paint this part instead of the scenario's (a built-in name, a part folder or a
+            mesh file; ``twin rehearse --part``), in its booth; None: the scenario's.
 
     """
 
@@ -34,6 +36,7 @@ class RehearsalOptions:
     realtime: bool = False
     short: bool = False
     progress: bool = False
+    part: str | None = None
 
     def seed_or(self, default: int) -> int:
         """The seed to use: the option, else the scenario's ``default``."""

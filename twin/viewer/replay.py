@@ -29,10 +29,10 @@ from twin.paint import (
     PaintScore,
     Workpiece,
     load_brush_table,
-    load_workpiece,
 )
 from twin.paint.coating_spec import spec_for_part
 from twin.paint.score import COVERAGE_FRACTION_OF_TARGET
+from twin.part import PartDefinition, as_definition
 from twin.pose import Pose
 from twin.robot import RobotModel, booth_scene, get_variant, load_robot, nearest_ik
 from twin.rotations import quat_rotate
@@ -180,7 +180,7 @@ def _log_events(session: SessionLog, recording: Recording) -> None:
 def log_recording(
     session: SessionLog,
     recording: Recording,
-    part: str | Workpiece,
+    part: "str | PartDefinition | Workpiece",
     *,
     target_um: float | None = None,
     brushes: BrushTable | None = None,
@@ -193,7 +193,8 @@ def log_recording(
     Args:
         session: the log to write into.
         recording: the recording (TCP poses in the work object).
-        part: workpiece name or object.
+        part: the part (a built-in name, a part folder or mesh file, or its definition: then
+            in its booth) or a workpiece (in the booth of its name).
         target_um: target DFT [um] of the colour scale and the score (None: the part's
             coating spec NDFT).
         brushes: brush table (default ``assets/brushes.toml``).
@@ -205,12 +206,16 @@ def log_recording(
         InvalidInputError: unknown part, a brush outside the table, bad rates or target.
 
     """
-    workpiece = load_workpiece(part) if isinstance(part, str) else part
     brushes = brushes or load_brush_table()
-    target_um = spec_for_part(workpiece.name, target_um).ndft_um
+    if isinstance(part, Workpiece):
+        workpiece, scene, booth = part, booth_scene(part.name), None
+        target_um = spec_for_part(workpiece.name, target_um).ndft_um
+    else:
+        definition = as_definition(part)
+        workpiece, scene, booth = definition.workpiece(), definition.scene, definition.geometry
+        target_um = definition.resolved_target_um(target_um)
     if robot is None:
-        scene = booth_scene(workpiece.name)
-        robot = load_robot(scene, get_variant(recording.meta.robot))
+        robot = load_robot(scene, get_variant(recording.meta.robot), booth)
     t, pos, quat, brush = recording.t_s, recording.pos_mm, recording.quat, recording.brush
     duration = float(t[-1] - t[0])
     keyframe_s = max(keyframe_s, duration / MAX_KEYFRAMES)

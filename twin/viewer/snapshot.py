@@ -42,7 +42,7 @@ from twin.viewer.png import write_png
 from twin.viewer.workpiece_mesh import DEFAULT_DISPLAY_CELL_MM, _block_mean, display_mesh
 
 if TYPE_CHECKING:
-    from twin.robot import RobotVariant
+    from twin.robot import PartGeometry, RobotVariant
     from twin.teach.recording import Recording
 
 FloatArray = NDArray[np.float64]
@@ -380,6 +380,7 @@ def render_snapshot_image(
     tcp_brush: ArrayLike | None = None,
     wobj: Pose | None = None,
     scene: str | None = None,
+    part: "PartGeometry | None" = None,
     variant: "RobotVariant | None" = None,
     width_px: int = DEFAULT_WIDTH_PX,
     height_px: int = DEFAULT_HEIGHT_PX,
@@ -398,6 +399,8 @@ def render_snapshot_image(
         wobj: the work object in the robot base frame (``T_base_wobj``); None: the scene's.
             Another pose than the scene's hides the scene's own part (only the film is drawn).
         scene: booth scene file (:data:`twin.robot.SCENES` or a path); None: the part's booth.
+        part: a mesh part's geometry, put in the scene at its work object (None: the scene's
+            own part; ``twin.part.PartDefinition.geometry``).
         variant: robot variant; None: the default IRB 52-7/1.45.
         width_px: image width [px].
         height_px: image height [px].
@@ -418,7 +421,7 @@ def render_snapshot_image(
     from twin.viewer.geometry import skipped_bodies
     from twin.viewer.replay import _same_pose
 
-    robot = load_robot(scene or booth_scene(workpiece.name), variant or DEFAULT_VARIANT)
+    robot = load_robot(scene or booth_scene(workpiece.name), variant or DEFAULT_VARIANT, part)
     model = robot.model
     model.vis.global_.offwidth = max(width_px, int(model.vis.global_.offwidth))
     model.vis.global_.offheight = max(height_px, int(model.vis.global_.offheight))
@@ -464,6 +467,7 @@ def render_snapshot(
     tcp_brush: ArrayLike | None = None,
     wobj: Pose | None = None,
     scene: str | None = None,
+    part: "PartGeometry | None" = None,
     variant: "RobotVariant | None" = None,
     width_px: int = DEFAULT_WIDTH_PX,
     height_px: int = DEFAULT_HEIGHT_PX,
@@ -488,6 +492,7 @@ def render_snapshot(
         tcp_brush=tcp_brush,
         wobj=wobj,
         scene=scene,
+        part=part,
         variant=variant,
         width_px=width_px,
         height_px=height_px,
