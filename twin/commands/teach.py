@@ -1,7 +1,7 @@
 """``twin teach``: record a painting path by demonstration (docs/architecture.md §1).
 
 - ``twin teach offline --tracker sim:SCRIPT|replay:TRACE.csv|openvr --mode continuous|p2p
-  [--checker kinematic|box|ellipsoid|all|none] [--wobj X,Y,Z,Q1,Q2,Q3,Q4]
+  [--checker kinematic|box|ellipsoid|all|none] [--part PART] [--wobj X,Y,Z,Q1,Q2,Q3,Q4]
   [--calibration CAL.json] -o REC.csv [--json]``: the SRP-style offline recorder. Exit 0 when a
   recording was written, 1 when the recording was stopped by the reach or tracking guard (what
   was recorded is still written) or nothing was recorded, 2 on bad input.
@@ -37,6 +37,7 @@ from twin.commands.output import (
     print_json,
     refuse_overwriting_inputs,
 )
+from twin.commands.part_option import add_part_argument, resolve_part
 from twin.commands.pose_option import (
     POINT_METAVAR,
     POSE_EPILOG,
@@ -49,6 +50,7 @@ from twin.exceptions import InvalidInputError
 
 if TYPE_CHECKING:
     from twin.controller.rws import VirtualIrc5
+    from twin.part import PartDefinition
 
 # The scene's work object in the robot base frame (docs/architecture.md §9).
 SCENE_WOBJ = "1200,500,300,0.5,0.5,-0.5,-0.5"
@@ -83,8 +85,11 @@ def _add_session_options(parser: argparse.ArgumentParser, modes: dict[str, str])
         choices=("kinematic", "box", "ellipsoid", "all", "none"),
         help="reachability checker (default kinematic)",
     )
+    add_part_argument(parser, None, "the part taught on (its work object; its booth for twin://)")
     add_pose_argument(
-        parser, "--wobj", "work object in the robot base frame (default: the scene's)", SCENE_WOBJ
+        parser,
+        "--wobj",
+        "work object in the robot base frame (default: --part's, else the flat-panel scene's)",
     )
     parser.add_argument("--calibration", help="calibration JSON (tracker -> work object)")
     parser.add_argument("--robot", default="irb52_7_145", help="robot variant")
@@ -192,6 +197,7 @@ class _Setup:
     """What ``offline`` and ``online`` build from the shared options."""
 
     wobj: Any
+    part: Any
     variant: Any
     calibration: Any
     checker: Any
@@ -210,7 +216,11 @@ def _setup(args: argparse.Namespace) -> _Setup:
     from twin.teach.checkers import make_checker
 
     _refuse_overwriting_inputs(args)
-    wobj = parse_pose(args.wobj, "--wobj")
+    part = resolve_part(args.part, "teach") if args.part else None
+    if args.wobj is not None:
+        wobj = parse_pose(args.wobj, "--wobj")
+    else:
+        wobj = parse_pose(SCENE_WOBJ, "--wobj") if part is None else part.wobj
     variant = get_variant(args.robot)
     if args.calibration:
         calibration = read_calibration(args.calibration)
@@ -234,6 +244,7 @@ def _setup(args: argparse.Namespace) -> _Setup:
         output_file(args.trace_out, "--trace-out")
     return _Setup(
         wobj,
+        part,
         variant,
         calibration,
         checker,
@@ -342,7 +353,7 @@ def run_online(args: argparse.Namespace) -> int:
     port = 0 if virtual else args.egm_port
     with SensorEndpoint(args.egm_host, port) as sensor, contextlib.ExitStack() as stack:
         if virtual:
-            irc5 = _virtual_irc5(stack, sensor.address, setup.realtime)
+            irc5 = _virtual_irc5(stack, sensor.address, setup.realtime, setup.part)
             url = irc5.base_url
         else:
             url = args.controller
@@ -416,19 +427,25 @@ def _wait_for_idle(rws: Any, advance: Callable[[], None]) -> bool:
 
 
 def _virtual_irc5(
-    stack: contextlib.ExitStack, sensor_address: tuple[str, int], realtime: bool
+    stack: contextlib.ExitStack,
+    sensor_address: tuple[str, int],
+    realtime: bool,
+    part: "PartDefinition | None",
 ) -> "VirtualIrc5":
     """Start a virtual IRC5 with the Online Teaching program (closed with ``stack``).
 
     The teaching pipeline (twin.teach) never imports the simulator; this command does, to play
-    the controller at ``twin://``. Lockstep unless ``realtime`` (a live tracker): then its
-    real-time loop runs.
+    the controller at ``twin://``, in the booth of ``part`` (None: the flat panel's). Lockstep
+    unless ``realtime`` (a live tracker): then its real-time loop runs.
     """
     from twin.controller import ControllerConfig
     from twin.controller.rws import VirtualIrc5
 
+    config = ControllerConfig(lockstep=not realtime)
+    if part is not None:
+        config = ControllerConfig(lockstep=not realtime, scene=part.scene, part=part.geometry)
     irc5 = VirtualIrc5(
-        ControllerConfig(lockstep=not realtime),
+        config,
         program="online-teaching",
         sensor_address=sensor_address,
     )

@@ -18,7 +18,8 @@ class PaintEnvConfig:
     """One painting task on the virtual controller.
 
     Attributes:
-        part: workpiece name of :mod:`twin.paint` (``flat_panel``, ``box``).
+        part: the part: a built-in name of :mod:`twin.paint` (``flat_panel``, ``box``), a part
+            folder or a mesh file (:mod:`twin.part`; its DFT map is one x-y map).
         scene: scene file under ``assets/irb52`` that holds this part.
         cell_mm: paint cell size of the environment's deposition [mm] (coarser than the
             2 mm of a rehearsal: the reward is evaluated every step).

@@ -29,6 +29,7 @@ from twin.pose import Pose
 from twin.robot import (
     DEFAULT_GUN,
     HOME_Q_DEG,
+    PartGeometry,
     ReachState,
     Tool,
     assess_joints,
@@ -72,16 +73,21 @@ class GunStep:
 class ControllerGun:
     """The default paint gun on ROB_1 of a lockstep virtual controller, guided in pose mode."""
 
-    def __init__(self, scene: str, tool: Tool = DEFAULT_GUN) -> None:
+    def __init__(
+        self, scene: str, tool: Tool = DEFAULT_GUN, part: PartGeometry | None = None
+    ) -> None:
         """Read the work object of ``scene`` (``assets/irb52``); no controller runs yet.
+
+        ``part`` (a mesh part) is put in the scene at its work object.
 
         Raises:
             AssetNotFoundError: the scene does not exist.
 
         """
         self.scene = scene
+        self.part = part
         self.tool = tool
-        self.T_base_wobj = load_robot(scene).T_base_wobj()
+        self.T_base_wobj = load_robot(scene, part=part).T_base_wobj()
         T_wobj_base = self.T_base_wobj.inverse()
         self._rot_wobj_base = quat_to_matrix(T_wobj_base.q)
         self._pos_wobj_base = T_wobj_base.pos
@@ -115,7 +121,7 @@ class ControllerGun:
 
         """
         self.close()
-        config = ControllerConfig(scene=self.scene, lockstep=True)
+        config = ControllerConfig(scene=self.scene, part=self.part, lockstep=True)
         q = tuple(float(v) for v in np.asarray(q_deg, dtype=np.float64))
         controller = VirtualController(config, program="egm-pose", home_deg=q)
         self.controller = controller

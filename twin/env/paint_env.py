@@ -17,7 +17,8 @@ from twin.env.gun import ControllerGun, GunStep
 from twin.env.paint_state import PaintState, PaintTracker
 from twin.env.target import DOWN_AXIS, DOWN_QUAT, propose, spray_axis, spray_quat
 from twin.exceptions import InvalidInputError, TwinError
-from twin.paint.coating_spec import spec_for_part
+from twin.part import part_definition
+from twin.robot import booth_scene
 from twin.validation import finite_vector
 
 FloatArray = NDArray[np.float64]
@@ -131,6 +132,9 @@ class PaintTwinEnv(gymnasium.Env):
     ) -> None:
         """Build the environment of ``task`` (``flat_panel`` or ``box``) with field overrides.
 
+        ``part=`` (a built-in name, a part folder or a mesh file) paints that part instead, in
+        its booth unless ``scene=`` says otherwise.
+
         Raises:
             InvalidInputError: unknown task, unknown or invalid field, or a render mode.
 
@@ -144,14 +148,15 @@ class PaintTwinEnv(gymnasium.Env):
         unknown = set(overrides) - set(PaintEnvConfig.__dataclass_fields__)
         if unknown:
             raise InvalidInputError(f"unknown PaintEnvConfig fields: {', '.join(sorted(unknown))}")
+        if "part" in overrides and "scene" not in overrides:
+            overrides["scene"] = booth_scene(str(overrides["part"]))
         self.config: PaintEnvConfig = replace(TASKS[task], **overrides)  # type: ignore[arg-type]
         self.render_mode = None
         cfg = self.config
-        self.gun = ControllerGun(cfg.scene)
-        target_um = spec_for_part(cfg.part, cfg.target_um).ndft_um
-        self.paint = PaintTracker(
-            cfg.part, cfg.cell_mm, target_um, cfg.band_fraction, cfg.map_shape
-        )
+        part = part_definition(cfg.part)
+        self.gun = ControllerGun(cfg.scene, part=part.geometry)
+        target_um = part.resolved_target_um(cfg.target_um)
+        self.paint = PaintTracker(part, cfg.cell_mm, target_um, cfg.band_fraction, cfg.map_shape)
         self.paint.brushes.get(cfg.brush)
         low, high = (np.array(c, dtype=np.float64) for c in cfg.workspace_mm)
         self._centre_mm, self._half_mm = (low + high) / 2.0, (high - low) / 2.0
