@@ -34,7 +34,11 @@ BOOTH_SCENES: dict[str, str] = {
 
 
 def booth_scene(part: str | None) -> str:
-    """The booth scene of ``part`` (:data:`BOOTH_SCENES`); the default scene for other parts."""
+    """The booth scene of ``part`` (:data:`BOOTH_SCENES`); the default scene for other parts.
+
+    ``part`` is any ``--part`` string: a mesh part (a part folder or a mesh file) is put in the
+    default scene in place of its flat panel (:mod:`twin.robot.booth`).
+    """
     return BOOTH_SCENES.get(part or "", DEFAULT_SCENE)
 
 
