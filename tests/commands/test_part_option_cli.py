@@ -1,0 +1,125 @@
+"""``--part`` in every command: a built-in name, a part folder or a mesh file; unknown: exit 2."""
+
+import pytest
+
+from tests.part.part_meshes import grid_sheet, write_mesh
+from tests.teach.conftest import script_text
+from tests.teach.test_teach_cli import ONLINE_FOLLOW
+from twin.pose import Pose
+from twin.teach import read_recording
+
+GOLDEN = "tests/golden/offline_flat_panel/recording.csv"
+PART_WOBJ = Pose((1100.0, 400.0, 350.0), (0.5, 0.5, -0.5, -0.5))
+
+
+def _panel_folder(run_twin, tmp_path, *, flipped: bool = False) -> str:
+    vertices, faces = grid_sheet((1000.0, 700.0), (4, 4))
+    if flipped:
+        faces = faces.copy()
+        faces[3] = faces[3][::-1]
+    write_mesh(tmp_path / "panel.stl", vertices, faces)
+    wobj = ",".join(f"{v:g}" for v in (*PART_WOBJ.pos_mm, *PART_WOBJ.quat))
+    result = run_twin(
+        "part",
+        "import",
+        "panel.stl",
+        "--name",
+        "panel",
+        "--units",
+        "mm",
+        f"--wobj={wobj}",
+        "-o",
+        "panel",
+    )
+    assert result.returncode == 0, result.stderr
+    return str(tmp_path / "panel")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("score", GOLDEN),
+        ("view", GOLDEN, "-o", "x.rrd"),
+        ("compare", GOLDEN, GOLDEN),
+        ("controller", "--program", "egm-joint", "--duration-s", "0.1"),
+        ("rehearse", "offline_flat_panel", "--headless"),
+        ("teach", "offline", "--tracker", "sim:flat_panel_raster", "-o", "r.csv"),
+        ("rapid", "build", GOLDEN, "-o", "p.mod", "--json"),
+        ("rapid", "import", "p.mod", "-o", "r.csv"),
+    ],
+)
+def test_an_unknown_part_is_exit_2_with_the_forms(run_twin, tmp_path, request, argv):
+    root = request.config.rootpath
+    argv = tuple(str(root / a) if a == GOLDEN else a for a in argv)
+    result = run_twin(*argv, "--part", "teapot")
+    assert result.returncode == 2, result.stderr
+    assert "unknown workpiece 'teapot'; known: flat_panel, box, curved_panel, angle_bracket" in (
+        result.stderr
+    )
+    assert "a part folder (a folder with part.toml" in result.stderr
+    assert not (tmp_path / "r.csv").exists() and not (tmp_path / "out").exists()
+
+
+def test_teach_offline_takes_the_part_s_work_object(run_twin, tmp_path):
+    folder = _panel_folder(run_twin, tmp_path)
+    result = run_twin(
+        "teach",
+        "offline",
+        "--tracker",
+        "sim:flat_panel_raster",
+        "--checker",
+        "none",
+        "--part",
+        folder,
+        "--duration-s",
+        "10",
+        "-o",
+        "rec.csv",
+    )
+    assert result.returncode == 0, result.stderr
+    assert read_recording(tmp_path / "rec.csv").meta.wobj == PART_WOBJ
+    given = run_twin(
+        "teach",
+        "offline",
+        "--tracker",
+        "sim:flat_panel_raster",
+        "--checker",
+        "none",
+        "--part",
+        folder,
+        "--wobj=1200,500,300,0.5,0.5,-0.5,-0.5",
+        "--duration-s",
+        "10",
+        "-o",
+        "given.csv",
+    )
+    assert given.returncode == 0, given.stderr
+    assert read_recording(tmp_path / "given.csv").meta.wobj.pos_mm == (1200.0, 500.0, 300.0)
+
+
+def test_teach_online_runs_in_the_part_s_booth_and_warns_about_its_mesh(run_twin, tmp_path):
+    vertices, faces = grid_sheet((1000.0, 700.0), (4, 4))
+    faces = faces.copy()
+    faces[3] = faces[3][::-1]
+    write_mesh(tmp_path / "sheet.stl", vertices, faces)
+    script = tmp_path / "follow.toml"
+    script.write_text(script_text(ONLINE_FOLLOW, start="[0, 0, 0]"))
+    result = run_twin(
+        "teach",
+        "online",
+        "--controller",
+        "twin://",
+        "--tracker",
+        f"sim:{script}",
+        "--part",
+        "sheet.stl",
+        "--brush",
+        "2",
+        "-o",
+        "online.csv",
+    )
+    assert result.returncode == 0, result.stderr
+    assert "twin teach: warning: sheet: inconsistent normals: 3.12 % of the faces" in result.stderr
+    recording = read_recording(tmp_path / "online.csv")
+    assert recording.meta.wobj.pos_mm == (1200.0, 500.0, 300.0)  # a mesh file: the default
+    assert len(recording) > 400
