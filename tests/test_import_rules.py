@@ -24,6 +24,7 @@ SUBPACKAGES = (
     "rehearsal",
     "env",
     "compare",
+    "part",
     "commands",
 )
 TEACH_NEVER_IMPORTS = ("twin.controller", "twin.paint", "twin.env", "twin.rehearsal")

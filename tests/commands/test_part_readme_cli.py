@@ -1,0 +1,38 @@
+"""The README's "Paint your own part" commands, run as written (a flat door panel as the mesh)."""
+
+import json
+import shlex
+import shutil
+from pathlib import Path
+
+from tests.part.part_meshes import grid_sheet, write_mesh
+
+REPO = Path(__file__).resolve().parents[2]
+GOLDEN = REPO / "tests" / "golden" / "offline_flat_panel" / "recording.csv"
+
+
+def readme_commands(section: str) -> list[list[str]]:
+    """The ``twin`` lines of the first code block under the README heading ``section``."""
+    text = (REPO / "README.md").read_text(encoding="utf-8")
+    block = text.split(f"## {section}\n", 1)[1].split("```\n", 2)[1]
+    return [shlex.split(line) for line in block.splitlines() if line.startswith("twin ")]
+
+
+def test_the_readme_imports_and_reports_a_part(run_twin, tmp_path):
+    vertices, faces = grid_sheet((1000.0, 700.0), (20, 14))
+    write_mesh(tmp_path / "door.stl", vertices, faces)
+    (tmp_path / "out" / "demo").mkdir(parents=True)
+    shutil.copy(GOLDEN, tmp_path / "out" / "demo" / "recording.csv")
+    commands = readme_commands("Paint your own part")
+    assert [c[:3] for c in commands] == [
+        ["twin", "part", "import"],
+        ["twin", "part", "info"],
+        ["twin", "score", "out/demo/recording.csv"],
+        ["twin", "rehearse", "offline_flat_panel"],
+    ]
+    for command in commands[:2]:
+        result = run_twin(*command[1:])
+        assert result.returncode == 0, f"{command}: {result.stderr}"
+    assert "triangles" in result.stdout and "560" in result.stdout
+    info = json.loads(run_twin("part", "info", "parts/door", "--json").stdout)
+    assert info["name"] == "door" and info["area_mm2"] == 700000.0
