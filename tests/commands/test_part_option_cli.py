@@ -12,27 +12,20 @@ GOLDEN = "tests/golden/offline_flat_panel/recording.csv"
 PART_WOBJ = Pose((1100.0, 400.0, 350.0), (0.5, 0.5, -0.5, -0.5))
 
 
-def _panel_folder(run_twin, tmp_path, *, flipped: bool = False) -> str:
+def _panel_folder(run_twin, tmp_path) -> str:
     vertices, faces = grid_sheet((1000.0, 700.0), (4, 4))
-    if flipped:
-        faces = faces.copy()
-        faces[3] = faces[3][::-1]
     write_mesh(tmp_path / "panel.stl", vertices, faces)
     wobj = ",".join(f"{v:g}" for v in (*PART_WOBJ.pos_mm, *PART_WOBJ.quat))
-    result = run_twin(
-        "part",
-        "import",
-        "panel.stl",
-        "--name",
-        "panel",
-        "--units",
-        "mm",
-        f"--wobj={wobj}",
-        "-o",
-        "panel",
-    )
+    argv = ("panel.stl", "--name", "panel", "--units", "mm", f"--wobj={wobj}", "-o", "panel")
+    result = run_twin("part", "import", *argv)
     assert result.returncode == 0, result.stderr
     return str(tmp_path / "panel")
+
+
+def _teach_offline(run_twin, folder: str, output: str, *extra: str):
+    tracker = ("--tracker", "sim:flat_panel_raster", "--checker", "none", "--duration-s", "10")
+    result = run_twin("teach", "offline", *tracker, "--part", folder, *extra, "-o", output)
+    assert result.returncode == 0, result.stderr
 
 
 @pytest.mark.parametrize(
@@ -62,38 +55,9 @@ def test_an_unknown_part_is_exit_2_with_the_forms(run_twin, tmp_path, request, a
 
 def test_teach_offline_takes_the_part_s_work_object(run_twin, tmp_path):
     folder = _panel_folder(run_twin, tmp_path)
-    result = run_twin(
-        "teach",
-        "offline",
-        "--tracker",
-        "sim:flat_panel_raster",
-        "--checker",
-        "none",
-        "--part",
-        folder,
-        "--duration-s",
-        "10",
-        "-o",
-        "rec.csv",
-    )
-    assert result.returncode == 0, result.stderr
+    _teach_offline(run_twin, folder, "rec.csv")
     assert read_recording(tmp_path / "rec.csv").meta.wobj == PART_WOBJ
-    given = run_twin(
-        "teach",
-        "offline",
-        "--tracker",
-        "sim:flat_panel_raster",
-        "--checker",
-        "none",
-        "--part",
-        folder,
-        "--wobj=1200,500,300,0.5,0.5,-0.5,-0.5",
-        "--duration-s",
-        "10",
-        "-o",
-        "given.csv",
-    )
-    assert given.returncode == 0, given.stderr
+    _teach_offline(run_twin, folder, "given.csv", "--wobj=1200,500,300,0.5,0.5,-0.5,-0.5")
     assert read_recording(tmp_path / "given.csv").meta.wobj.pos_mm == (1200.0, 500.0, 300.0)
 
 
