@@ -1,5 +1,7 @@
 """``--part`` in every command: a built-in name, a part folder or a mesh file; unknown: exit 2."""
 
+import json
+
 import pytest
 
 from tests.part.part_meshes import grid_sheet, write_mesh
@@ -87,3 +89,13 @@ def test_teach_online_runs_in_the_part_s_booth_and_warns_about_its_mesh(run_twin
     recording = read_recording(tmp_path / "online.csv")
     assert recording.meta.wobj.pos_mm == (1200.0, 500.0, 300.0)  # a mesh file: the default
     assert len(recording) > 400
+
+
+def test_a_program_scored_with_a_seed_runs_in_its_part_s_booth(run_twin, request):
+    # --seed made a controller configuration of its own, in the default booth: the box program
+    # sprayed beside the box (0 % coverage)
+    program = request.config.rootpath / "tests" / "golden" / "rapid" / "box_point_to_point.mod"
+    result = run_twin("score", str(program), "--part", "box", "--seed", "3", "--json")
+    assert result.returncode == 0, result.stderr
+    score = json.loads(result.stdout)
+    assert score["workpiece"] == "box" and score["coverage_pct"] > 10.0 and score["seed"] == 3

@@ -199,7 +199,7 @@ def _run_program(args: argparse.Namespace, part: "PartDefinition") -> "ProgramRu
 
     if args.brushes is not None or args.cell_mm is not None:
         raise TwinError("--brushes and --cell-mm apply to recordings; a program uses the scene's")
-    config = None if args.seed is None else ControllerConfig(seed=args.seed)
+    config = None if args.seed is None else ControllerConfig(seed=args.seed, scene=part.scene)
     run = run_program_score(args.recording, part=part, target_um=args.target_um, config=config)
     if not run.completed:
         raise TwinError(f"{args.recording}: program stopped: {run.error}")
