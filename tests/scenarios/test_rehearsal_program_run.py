@@ -8,10 +8,12 @@ from rapid import GeneratedModule
 from tests.golden.scenario_cases import GOLDEN_DIR
 from twin.cli import main
 from twin.paint import deposit_recording, load_brush_table, load_workpiece
+from twin.part import part_definition
 from twin.rehearsal import run_program
 from twin.teach import BuildConfig, build_program, read_recording
 
 BOX = GOLDEN_DIR / "offline_box_p2p" / "recording.csv"
+BOX_PART = part_definition("box")
 
 
 def _with_unsupported_instruction(program):
@@ -25,7 +27,7 @@ def test_the_controller_runs_the_program_and_keeps_the_executed_path():
     recording = read_recording(BOX)
     box = load_workpiece("box")
     program = build_program(recording)
-    run = run_program(program, recording, box, scene="scene_box.xml", target_um=30.0, seed=2)
+    run = run_program(program, recording, BOX_PART, scene="scene_box.xml", target_um=30.0, seed=2)
     assert run.source == "controller" and run.completed and run.error is None
     assert run.score.seed == 2 and run.score.workpiece == "box"
     executed = run.executed
@@ -41,12 +43,11 @@ def test_the_controller_runs_the_program_and_keeps_the_executed_path():
 
 def test_a_program_split_into_part_modules_runs_whole_on_the_controller():
     recording = read_recording(BOX)
-    box = load_workpiece("box")
     whole = build_program(recording)
     split = build_program(recording, BuildConfig(max_module_lines=30))
     assert len(whole.modules) == 1 and len(split.modules) > 2
     runs = [
-        run_program(p, recording, box, scene="scene_box.xml", target_um=30.0, seed=2)
+        run_program(p, recording, BOX_PART, scene="scene_box.xml", target_um=30.0, seed=2)
         for p in (whole, split)
     ]
     assert all(r.source == "controller" and r.completed for r in runs)
@@ -58,7 +59,7 @@ def test_a_program_the_controller_cannot_load_is_scored_by_replay():
     recording = read_recording(BOX)
     box = load_workpiece("box")
     program = _with_unsupported_instruction(build_program(recording))
-    run = run_program(program, recording, box, scene="scene_box.xml", target_um=30.0, seed=2)
+    run = run_program(program, recording, BOX_PART, scene="scene_box.xml", target_um=30.0, seed=2)
     assert run.source == "replay" and run.executed is None
     assert "unsupported instruction SprayFlushCycle" in run.error
     assert run.error.startswith("program.mod:")  # no temporary folder in the message

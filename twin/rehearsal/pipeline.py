@@ -100,8 +100,7 @@ def rehearse_recording(
     run = run_program(
         program,
         recording,
-        workpiece,
-        part=part,
+        part,
         scene=stage.scene,
         target_um=target_um,
         seed=seed,

@@ -109,15 +109,14 @@ def _executed_recording(
 def run_program(
     program: BuiltProgram,
     recording: Recording,
-    workpiece: Workpiece,
-    *,
     part: PartDefinition,
+    *,
     scene: str,
     target_um: float,
     seed: int,
     progress: bool = False,
 ) -> ProgramExecution:
-    """Run ``program`` on a lockstep controller in ``scene`` painting ``workpiece``.
+    """Run ``program`` on a lockstep controller in ``scene`` painting ``part``.
 
     Falls back to :func:`replay_execution` when the controller cannot load the program.
 
@@ -125,8 +124,8 @@ def run_program(
         program: the generated program (all its modules, named as the files a rehearsal
             writes: ``program.mod`` and the part modules beside it).
         recording: the recording it was built from (metadata; the replay fallback).
-        workpiece: the part's workpiece (scored by the replay fallback).
-        part: the part the controller paints (a mesh part is put in the scene).
+        part: the part the controller paints (a mesh part is put in the scene), or the
+            replay scores.
         scene: booth scene file under ``assets/irb52``.
         target_um: target DFT [um].
         seed: seed of the controller and of the score.
@@ -153,7 +152,7 @@ def run_program(
             on_sample=bar.update,
         )
     except RapidProgramError as exc:
-        return replay_execution(recording, workpiece, target_um, seed, str(exc))
+        return replay_execution(recording, part.workpiece(), target_um, seed, str(exc))
     bar.close()
     assert run.executed is not None
     tool = Tool(name=recording.meta.tool_name, tframe=recording.meta.tool)
