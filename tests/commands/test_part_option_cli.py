@@ -99,3 +99,19 @@ def test_a_program_scored_with_a_seed_runs_in_its_part_s_booth(run_twin, request
     assert result.returncode == 0, result.stderr
     score = json.loads(result.stdout)
     assert score["workpiece"] == "box" and score["coverage_pct"] > 10.0 and score["seed"] == 3
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("view", GOLDEN, "-o", "x.rrd"),
+        ("rehearse", "offline_flat_panel", "--headless", "--out", "out"),
+    ],
+)
+def test_a_mesh_part_is_refused_where_the_viewer_would_draw_it(run_twin, tmp_path, request, argv):
+    folder = _panel_folder(run_twin, tmp_path)
+    argv = tuple(str(request.config.rootpath / a) if a == GOLDEN else a for a in argv)
+    result = run_twin(*argv, "--part", folder)
+    assert result.returncode == 2, result.stderr
+    assert "--part panel: a mesh part;" in result.stderr and "built-in parts only" in result.stderr
+    assert not (tmp_path / "x.rrd").exists() and not (tmp_path / "out").exists()

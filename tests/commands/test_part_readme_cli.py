@@ -18,8 +18,8 @@ def readme_commands(section: str) -> list[list[str]]:
     return [shlex.split(line) for line in block.splitlines() if line.startswith("twin ")]
 
 
-def test_the_readme_imports_and_reports_a_part(run_twin, tmp_path):
-    vertices, faces = grid_sheet((1000.0, 700.0), (20, 14))
+def test_the_readme_imports_reports_and_scores_a_part(run_twin, tmp_path):
+    vertices, faces = grid_sheet((1000.0, 700.0), (20, 14))  # a door as flat as the panel
     write_mesh(tmp_path / "door.stl", vertices, faces)
     (tmp_path / "out" / "demo").mkdir(parents=True)
     shutil.copy(GOLDEN, tmp_path / "out" / "demo" / "recording.csv")
@@ -28,11 +28,15 @@ def test_the_readme_imports_and_reports_a_part(run_twin, tmp_path):
         ["twin", "part", "import"],
         ["twin", "part", "info"],
         ["twin", "score", "out/demo/recording.csv"],
-        ["twin", "rehearse", "offline_flat_panel"],
     ]
-    for command in commands[:2]:
+    outputs = []
+    for command in commands:
         result = run_twin(*command[1:])
         assert result.returncode == 0, f"{command}: {result.stderr}"
-    assert "triangles" in result.stdout and "560" in result.stdout
+        outputs.append(result.stdout)
+    assert "triangles" in outputs[1] and "560" in outputs[1]
+    assert "coverage_pct" in outputs[2]
     info = json.loads(run_twin("part", "info", "parts/door", "--json").stdout)
     assert info["name"] == "door" and info["area_mm2"] == 700000.0
+    score = json.loads((tmp_path / "out" / "door" / "score.json").read_text())
+    assert score["workpiece"] == "door" and score["coverage_pct"] > 50.0

@@ -6,8 +6,8 @@ a mesh file. ``twin part import`` writes a folder (:func:`import_part`), ``twin 
 reports on one (:func:`part_info`).
 """
 
+from twin.paint import DEFAULT_MESH_CELL_MM
 from twin.part.definition import (
-    DEFAULT_MESH_CELL_MM,
     DEFAULT_TARGET_UM,
     DEFAULT_WOBJ,
     PartDefinition,

@@ -14,7 +14,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from twin.paint import DEFAULT_CELL_MM, Workpiece, load_workpiece
+from twin.paint import (
+    DEFAULT_CELL_MM,
+    DEFAULT_MESH_CELL_MM,
+    Workpiece,
+    load_workpiece,
+    mesh_workpiece,
+)
 from twin.paint.coating_spec import CoatingSpec, spec_for_part
 from twin.pose import Pose
 from twin.robot import DEFAULT_SCENE, PartGeometry, booth_scene, load_robot
@@ -27,8 +33,6 @@ DEFAULT_WOBJ = Pose((1200.0, 500.0, 300.0), (0.5, 0.5, -0.5, -0.5))
 frame, the part's +z facing the robot)."""
 DEFAULT_TARGET_UM = 30.0
 """NDFT [um] of a mesh part given without one (as most built-in parts)."""
-DEFAULT_MESH_CELL_MM = 5.0
-"""Cell size [mm] of a mesh part's surface cells unless one is asked for."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,8 +100,6 @@ class PartDefinition:
         """
         if self.mesh is None:
             return load_workpiece(self.name, DEFAULT_CELL_MM if cell_mm is None else cell_mm)
-        from twin.paint import mesh_workpiece
-
         return mesh_workpiece(
             self.name,
             np.asarray(self.mesh.vertices),

@@ -8,8 +8,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from twin.exceptions import InvalidInputError
-from twin.part.definition import DEFAULT_MESH_CELL_MM, PartDefinition
-from twin.part.face_geometry import face_areas, longest_edges
+from twin.paint import DEFAULT_MESH_CELL_MM, MeshSurface
+from twin.part.definition import PartDefinition
+from twin.part.face_geometry import face_areas
 from twin.part.mesh_topology import edge_topology
 
 
@@ -18,9 +19,8 @@ def mesh_cell_count(
 ) -> int:
     """The number of surface cells a mesh is cut into at ``cell_mm`` [mm].
 
-    Each face is subdivided into k^2 similar triangles, k = ceil(longest edge / cell_mm), so
-    no cell is larger than the cell size: the same count as the mesh surface cells of
-    ``twin.paint`` (their subdivision is the same; keep the two equal).
+    The count of ``twin.paint``'s own subdivision (:class:`twin.paint.MeshSurface`: each face
+    into k^2 similar triangles, k = ceil(longest edge / cell_mm)), counted without the cells.
 
     Raises:
         InvalidInputError: ``cell_mm`` is not a finite number > 0.
@@ -28,8 +28,8 @@ def mesh_cell_count(
     """
     if not (math.isfinite(cell_mm) and cell_mm > 0):
         raise InvalidInputError(f"cell_mm = {cell_mm!r}: must be a finite number > 0 [mm]")
-    k = np.maximum(np.ceil(longest_edges(vertices_mm, faces) / cell_mm), 1.0)
-    return int((k * k).sum())
+    painted = np.ones(faces.shape[0], dtype=bool)
+    return MeshSurface(vertices_mm, faces, painted, cell_mm).cell_count
 
 
 @dataclass(frozen=True)
