@@ -20,14 +20,19 @@ Sections (each adds its keys to the result):
 * ``brute_force``: ``brute_force_ratio`` is the time of evaluating the projection law on every
   cell for every node (timed on ``BRUTE_NODES`` nodes, scaled to the run's nodes; no occlusion)
   over ``mesh_deposit_s``.
+* ``import``: ``import_s`` is the wall time of ``twin.part.import_part`` (read, check, write the
+  part folder) of a binary STL of ``IMPORT_TRIANGLES`` triangles (a 1000 x 500-square sheet, its
+  vertices repeated per triangle as STL stores them).
 
 Usage: ``python benchmarks/mesh_paint.py [--json]``
 """
 
 import argparse
 import json
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 from paint import BRUSH, RATE_HZ, SPEED_MM_S, serpentine_samples  # benchmarks/paint.py's raster
@@ -45,6 +50,8 @@ from twin.paint.occlusion import visible_mask
 from twin.paint.projection import surface_rate_mm_s
 from twin.paint.ray_casting import EmbreeRays, MujocoRays
 from twin.paint.sampling import spray_nodes
+from twin.part import ImportRequest, import_part
+from twin.part.mesh_file import write_mesh_stl
 from twin.rotations import quat_to_matrix
 
 SAMPLES = 15_000
@@ -58,6 +65,8 @@ RIB_THICK_MM = 5.0
 RIB_HEIGHT_MM = 60.0
 RIB_SQUARES = (17, 229)  # up the wall, along it
 RAY_NODES = 40
+IMPORT_TRIANGLES = 1_000_000
+IMPORT_SQUARES = (1000, 500)
 BRUTE_NODES = 20
 
 Samples = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -211,6 +220,19 @@ def brute_force_section(
     }
 
 
+def import_section() -> dict:
+    """``import_s``: a 1,000,000-triangle binary STL into a part folder."""
+    n1, n2 = IMPORT_SQUARES
+    vertices, faces = _sheet((0, 0, 0), (2000.0, 0, 0), (0, 1000.0, 0), n1, n2)
+    with tempfile.TemporaryDirectory(prefix="mesh-import-") as folder:
+        source = Path(folder) / "sheet.stl"
+        write_mesh_stl(source, vertices, faces)
+        start = time.perf_counter()
+        import_part(ImportRequest(source, "sheet", "mm", Path(folder) / "sheet"))
+        import_s = time.perf_counter() - start
+    return {"import_s": round(import_s, 2), "import_triangles": int(faces.shape[0])}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -227,6 +249,7 @@ def main() -> int:
     result |= deposit_section(part, brushes, samples)
     result |= occlusion_section(part, brushes, samples)
     result |= brute_force_section(part, brushes, samples, result["mesh_deposit_s"])
+    result |= import_section()
     if args.json:
         print(json.dumps(result))
         return 0
@@ -246,6 +269,10 @@ def main() -> int:
     print(
         f"brute force (the law on every cell for every node, no occlusion): "
         f"{result['brute_force_s_estimate']:.1f} s, {result['brute_force_ratio']:.0f}x the deposit"
+    )
+    print(
+        f"import of a {result['import_triangles']:,}-triangle STL into a part folder: "
+        f"{result['import_s']:.2f} s"
     )
     return 0
 

@@ -10,12 +10,17 @@ aside, the new one renamed in, the old one removed.
 import os
 import shutil
 import uuid
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from twin.exceptions import InvalidInputError
 from twin.files import write_text_atomic
-from twin.part.definition import DEFAULT_TARGET_UM, DEFAULT_WOBJ, PartDefinition
+from twin.part.definition import (
+    DEFAULT_TARGET_UM,
+    DEFAULT_WOBJ,
+    PartDefinition,
+    mesh_definition,
+)
 from twin.part.mesh_checks import check_mesh
 from twin.part.mesh_file import read_mesh_file, write_mesh_stl
 from twin.part.part_file import (
@@ -26,7 +31,7 @@ from twin.part.part_file import (
     check_target_um,
     part_file_text,
 )
-from twin.part.resolve import is_builtin_part, part_definition
+from twin.part.resolve import is_builtin_part
 from twin.pose import Pose
 from twin.units import LENGTH_UNITS_MM
 
@@ -89,7 +94,15 @@ def import_part(request: ImportRequest) -> PartDefinition:
         _move_into_place(staging, out, request.force)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-    return replace(part_definition(str(out)), warnings=checked.warnings)
+    return mesh_definition(
+        name,
+        checked.vertices_mm,
+        checked.faces,
+        wobj=request.wobj,
+        target_um=target_um,
+        folder=out,
+        warnings=checked.warnings,
+    )
 
 
 def _check_destination(out: Path, force: bool) -> None:
