@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from twin.controller.arm_kinematics import fk_pose_mm, ik_nearest_rad, ik_path_rad
+from twin.controller.arm_kinematics import fk_pose_mm, ik_nearest_rad
 from twin.controller.config import ServoConfig
 from twin.controller.corner_path import (
     MIN_LEG_MM,
@@ -50,6 +50,7 @@ from twin.controller.event_log import CODE_OUTSIDE_REACH, CODE_RAPID_ERROR
 from twin.controller.supervision import Violation, first_violation
 from twin.controller.trapezoid import Trapezoid, plan_trapezoid
 from twin.pose import Pose
+from twin.robot.ik_path import ik_path_rad
 from twin.robot.tool import Tool
 from twin.rotations import quat_angle_rad
 

@@ -23,7 +23,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from egm_bridge.messages import CartesianPose, SensorCommand
 from twin.controller import ControllerConfig, MsgType, VirtualController
-from twin.controller.arm_kinematics import ik_path_rad
 from twin.exceptions import TwinError
 from twin.pose import Pose
 from twin.robot import (
@@ -35,6 +34,7 @@ from twin.robot import (
     base_from_wobj,
     classify,
     forward_kinematics,
+    ik_path_rad,
     joint_limit_margins_deg,
     load_robot,
     nearest_ik,

@@ -21,12 +21,11 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from twin.controller.arm_kinematics import ik_path_rad
 from twin.env.target import DOWN_AXIS, spray_quat
 from twin.exceptions import InvalidInputError
 from twin.paint import PlanarPatch
 from twin.pose import Pose
-from twin.robot import HOME_Q_DEG, Kinematic, ReachState, nearest_ik
+from twin.robot import HOME_Q_DEG, Kinematic, ReachState, ik_path_rad, nearest_ik
 from twin.rotations import axis_angle_to_quat, quat_multiply, quat_rotate
 from twin.units import deg_to_rad, rad_to_deg
 

@@ -28,6 +28,7 @@ from twin.robot.ik import (
     nearest_ik,
     sort_by_distance,
 )
+from twin.robot.ik_path import ik_path_rad
 from twin.robot.kinematics import (
     forward_kinematics,
     forward_kinematics_matrix,
@@ -109,6 +110,7 @@ __all__ = [
     "forward_kinematics_matrix",
     "get_variant",
     "ik_branches",
+    "ik_path_rad",
     "inverse_kinematics",
     "joint_array",
     "joint_limit_margins_deg",
