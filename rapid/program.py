@@ -24,6 +24,7 @@ Layout of a generated program (docs/architecture.md §10)::
         SetBrush 1;
         PaintL p3, vPaint350, z5, tGun \WObj:=wobjPart;
         PaintC p4, p5, vPaint350, fine, tGun \WObj:=wobjPart;
+        WaitTime 1.2;
         ...
       ENDPROC
     ENDMODULE
@@ -31,7 +32,8 @@ Layout of a generated program (docs/architecture.md §10)::
 Speeds are named by role: ``vPaint<v>`` for painting moves (a brush on), ``vTravel`` for the
 others (``vTravel<v>`` when a program has more than one travel speed). A circular move
 (``MoveC``/``PaintC``) names its circle point before its end point; targets are numbered
-``p1`` ... ``pN`` in program order, circle points included.
+``p1`` ... ``pN`` in program order, circle points included. A move with a wait is followed by
+``WaitTime`` (the robot stands at its stop point; a Paint move's gun sprays on meanwhile).
 
 With ``routines`` (one per stroke: ``Stroke1`` ... ``StrokeN``, each opened by its comment),
 ``main`` runs the prologue and calls them in order. Above ``max_module_lines`` the routines go
@@ -93,6 +95,9 @@ class Move:
         brush: brush active during a PaintL/PaintC (``SetBrush`` is emitted when it changes);
             None for MoveJ/MoveL/MoveC.
         via: the circle point of a MoveC/PaintC; None for the others.
+        wait_s: a ``WaitTime`` after the move [s] (0: none); only after a stop point. The gun
+            stays as the move left it: after a Paint move with a brush on, it sprays on while
+            the robot stands.
 
     """
 
@@ -102,6 +107,7 @@ class Move:
     zone: str
     brush: int | None = None
     via: Target | None = None
+    wait_s: float = 0.0
 
     @property
     def paints(self) -> bool:
@@ -216,8 +222,9 @@ def generate_program(spec: ProgramSpec) -> tuple[GeneratedModule, ...]:
         RapidGenerateError: invalid names, unknown zone, non-positive speed, a brush on a
             MoveJ/MoveL/MoveC or none on a Paint move, a circle point missing on a
             MoveC/PaintC or given to another move, no moves, a first move that paints, an
-            unknown style, or an ``io`` gun switch the style cannot place (after a fly-by
-            point without a trigger, or a trigger on a MoveJ or a circular move).
+            unknown style, an ``io`` gun switch the style cannot place (after a fly-by
+            point without a trigger, or a trigger on a MoveJ or a circular move), or a negative
+            wait or one after a fly-by point.
 
     """
     _validate(spec)
@@ -326,6 +333,8 @@ def _statements(
             lines.append(f"TriggL {points}, {speed}, {trigger}, {move.zone}, {tool_wobj}")
         else:
             lines.append(f"{instruction} {points}, {speed}, {move.zone}, {tool_wobj}")
+        if move.wait_s > 0:
+            lines.append(f"WaitTime {format_num(move.wait_s)};")
         body.append(lines)
     return body
 
@@ -509,6 +518,13 @@ def _validate(spec: ProgramSpec) -> None:
             raise RapidGenerateError(f"{where}: only PaintL/PaintC moves carry a brush")
         if (move.instruction in CIRCULAR_INSTRUCTIONS) != (move.via is not None):
             raise RapidGenerateError(f"{where}: a circle point belongs to MoveC/PaintC only")
+        if not (math.isfinite(move.wait_s) and move.wait_s >= 0):
+            raise RapidGenerateError(f"{where}: wait {move.wait_s} s must be >= 0")
+        if move.wait_s > 0 and move.zone.upper() != "FINE":
+            raise RapidGenerateError(
+                f"{where}: a wait after a fly-by point (zone {move.zone}) would be a corner "
+                "path failure; it needs a stop point (fine)"
+            )
         if any(c != int(c) for c in move.target.confdata):
             raise RapidGenerateError(f"{where}: confdata {move.target.confdata} must be integers")
 

@@ -7,7 +7,8 @@
 2. positions pre-filtered (centred moving average), orientations smoothed over
    :data:`ORIENTATION_WINDOW_S`, so the wrist does not wobble from one target to the next;
 3. straight segments and circular arcs within the tolerances, every brush switch (and every
-   taught point of a point-to-point recording) kept in place; dwell jitter dropped;
+   taught point of a point-to-point recording) kept in place; dwell jitter dropped, but where
+   the gun stood spraying a stop point with the time it stood (:mod:`twin.teach.standing_spray`);
 4. per segment its role (paint where its start sample's brush is on, else travel) and speed:
    the taught speed over most of its length (ramps absorbed), clustered into a few levels
    (:mod:`twin.teach.speed_levels`), one travel speed;
@@ -35,6 +36,7 @@ from twin.teach.reduction import (
     smooth_orientation,
 )
 from twin.teach.speed_levels import quantise_speeds, speed_levels
+from twin.teach.standing_spray import gun_stands
 from twin.teach.zone_fit import fit_zones
 
 FloatArray = NDArray[np.float64]
@@ -89,6 +91,8 @@ class PlannedPath:
         speed_mm_s: per segment its programmed speed [mm/s], shape (K-1,).
         paint: per segment whether it paints (its start sample's brush is on), shape (K-1,).
         zone: per kept point the zone of the move ending there, K names.
+        wait_s: per kept point how long the program waits there with the gun on [s] (0: it
+            goes on), shape (K,).
         pos_mm: the smoothed positions [mm] the targets take, shape (N, 3).
         quat: the smoothed orientations, shape (N, 4).
         noise_floor: the recording's jitter.
@@ -103,6 +107,7 @@ class PlannedPath:
     speed_mm_s: FloatArray
     paint: NDArray[np.bool_]
     zone: tuple[str, ...]
+    wait_s: FloatArray
     pos_mm: FloatArray
     quat: FloatArray
     noise_floor: NoiseFloor
@@ -130,13 +135,22 @@ def plan_path(
     config = ReductionConfig(
         max(user.tol_mm, floor.pos_mm), max(user.tol_deg, floor.ori_deg), user.max_segment_mm
     )
-    forced = brush_switches(brush)
+    switches = brush_switches(brush)
+    forced = switches.copy()
     pos, q = pos_mm, quat
     if settings.point_to_point:
         forced[:] = True
     else:
         pos, q = prefilter_moving_average(pos, q, settings.prefilter_window)
         q = smooth_orientation(q, _odd_window(t_s, ORIENTATION_WINDOW_S))
+    standing = _standing(t_s, pos)
+    # Taught points are where the operator clicked: the replay moves on between them.
+    stands = (
+        ()
+        if settings.point_to_point
+        else gun_stands(t_s, pos, brush, standing, forced, config.tol_mm)
+    )
+    forced[[stand.sample for stand in stands]] = True
     arcs = settings.arcs and not settings.point_to_point
     reduced = reduce_path(pos, q, t_s, config, forced, arcs=arcs)
     if not settings.point_to_point:
@@ -145,17 +159,20 @@ def plan_path(
     paint = brush[kept[:-1]] != 0
     lengths, d_in, d_out = _segment_geometry(pos, reduced)
     speed, error = _speeds(t_s, pos, brush, reduced, lengths, paint, settings)
-    standing = _standing(t_s, pos)
-    switch = forced[kept] & ~settings.point_to_point
-    stop = np.zeros(kept.size, dtype=bool)
+    wait_s = np.zeros(kept.size)
+    wait_s[np.searchsorted(kept, [stand.sample for stand in stands])] = [
+        stand.wait_s for stand in stands
+    ]
+    switch = switches[kept] & ~settings.point_to_point
+    stop = wait_s > 0
     stop[[0, -1]] = True
     if settings.point_to_point:
-        stop |= forced[kept] & brush_switches(brush)[kept]
+        stop |= switches[kept]
     else:
         stop |= standing[kept]
     zones = fit_zones(d_in, d_out, lengths, stop, switch & ~stop, config.tol_mm, settings.max_zone)
     return PlannedPath(
-        kept, via, speed, paint, zones, pos, q, floor, config.tol_mm, config.tol_deg, error
+        kept, via, speed, paint, zones, wait_s, pos, q, floor, config.tol_mm, config.tol_deg, error
     )
 
 

@@ -308,6 +308,7 @@ class Stroke:
         targets: its robtargets (approach, painted points and circle points, retract).
         moves: its moves (one per robtarget but the circle points).
         travel: ``"MoveJ"`` or ``"MoveL"``: how the robot gets to its approach target.
+        wait_s: the time it stands spraying (its ``WaitTime``) [s].
 
     """
 
@@ -319,6 +320,7 @@ class Stroke:
     targets: int
     moves: int
     travel: str
+    wait_s: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -735,7 +737,8 @@ def _routines(
             speeds.add(speed)
             zone = "fine" if j == hi else plan.zone[j]
             instruction = "PaintL" if via is None else "PaintC"
-            moves.append(Move(instruction, targets[t + 1 + j - lo], speed, zone, on, via))
+            wait = float(plan.wait_s[j])
+            moves.append(Move(instruction, targets[t + 1 + j - lo], speed, zone, on, via, wait))
             length += _segment_length_mm(plan, j - 1)
         moves.append(Move("PaintL", targets[retract], travel, retract_zone, 0))
         name = f"Stroke{k + 1}"
@@ -748,6 +751,7 @@ def _routines(
             len(moves) + sum(m.via is not None for m in moves),
             len(moves),
             travel_moves[k],
+            sum(m.wait_s for m in moves),
         )
         routines.append(Routine(name, (_stroke_comment(stroke),), tuple(moves)))
         strokes.append(stroke)
@@ -769,9 +773,10 @@ def _stroke_comment(stroke: Stroke) -> str:
     brushes = ", ".join(map(str, stroke.brushes)) or "0 (gun off)"
     low, high = stroke.speeds_mm_s[0], stroke.speeds_mm_s[-1]
     speed = f"{low:g} mm/s" if low == high else f"{low:g}-{high:g} mm/s"
+    stands = f", standing {stroke.wait_s:.2f} s with the gun on" if stroke.wait_s > 0 else ""
     return (
-        f"{stroke.name}: brush {brushes}, {stroke.length_mm:.0f} mm at {speed}; samples "
-        f"{stroke.samples[0]}-{stroke.samples[1]}; travel {stroke.travel}"
+        f"{stroke.name}: brush {brushes}, {stroke.length_mm:.0f} mm at {speed}{stands}; "
+        f"samples {stroke.samples[0]}-{stroke.samples[1]}; travel {stroke.travel}"
     )
 
 
