@@ -1,15 +1,22 @@
 """Benchmark of the programs ``twin rapid build`` writes: targets, speeds, score, build time.
 
-Cases: the taught recordings of the scenario goldens ``offline_flat_panel`` (the default
-raster of ``make demo``), ``offline_box_p2p`` (the box, point-to-point) and
-``online_curved_singularity`` (the curved panel), each built with the default settings and
-checked on the virtual controller in its scenario's scene and part
-(:func:`twin.rehearsal.program_check.check_program`).
+Cases, each built with the default settings and checked on the virtual controller in its
+scene and part (:func:`twin.rehearsal.program_check.check_program`):
+
+- ``raster``: the taught recording of the scenario golden ``offline_flat_panel`` (the default
+  raster of ``make demo``);
+- ``box_point_to_point``: that of ``offline_box_p2p`` (the box, taught point by point);
+- ``curved_panel``: a 7-pass raster of straight passes over the curved panel, taught offline by
+  the simulated operator from ``scenarios/strokes/curved_raster.toml`` (seed 6) in this run;
+- ``curved_stand``: the recording of ``online_curved_singularity``, whose robot stands 2.6 s
+  spraying at the wrist singularity (the gun-on stand the program keeps as a ``WaitTime``);
+  its one stroke accelerates and curves, so the straight-stroke target does not apply to it.
 
 Figures (``--json`` prints exactly these keys), per case under ``cases``:
 
 - ``targets``, ``targets_per_stroke`` (robtargets of each stroke routine, approach and retract
-  included), ``speeds`` (distinct speeddata), ``arcs`` (PaintC/MoveC);
+  included), ``speeds`` (paint speed levels, ``vPaint<v>``: what ``--max-speeds`` bounds),
+  ``travel_speeds`` (``vTravel``: one), ``arcs`` (PaintC/MoveC);
 - ``delta_coverage_pts``, ``delta_mean_dft_pct``: the program's score on the controller
   against the recording's replay; ``corner_path_warnings``: 50024 events of that run;
 - ``baseline_targets`` and ``targets_ratio``: the targets the builder of ``--baseline-tree``
@@ -19,7 +26,7 @@ Figures (``--json`` prints exactly these keys), per case under ``cases``:
 
 and ``build_s_15000_samples``: seconds of ``build_program`` (check off) for the 60 s
 continuous flat-panel recording of ``tests/golden/rapid/make_recordings.py`` at 250 Hz, best
-of ``--repeat``. Targets of the issue: at most 6 targets on a straight stroke, at most 4
+of ``--repeat``. Targets of the issue: at most 6 targets on a straight stroke, at most 4 paint
 speeds, ``|delta_coverage_pts|`` <= 1.0, ``|delta_mean_dft_pct|`` <= 2.0, no 50024, build
 under 1.0 s.
 
@@ -32,6 +39,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -40,8 +48,9 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from twin.controller import ControllerConfig  # noqa: E402
+from twin.rehearsal import OfflineTeaching, RehearsalOptions, Stage  # noqa: E402
 from twin.rehearsal.program_check import check_program  # noqa: E402
-from twin.teach import read_recording  # noqa: E402
+from twin.teach import Recording, read_recording, write_recording  # noqa: E402
 from twin.teach.program_build import BuildConfig, build_program  # noqa: E402
 from twin.teach.program_quality import program_quality  # noqa: E402
 
@@ -49,10 +58,13 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = {
     "raster": ("offline_flat_panel", "scene.xml", "flat_panel", 25.0),
     "box_point_to_point": ("offline_box_p2p", "scene_box.xml", "box", 30.0),
-    "curved_panel": ("online_curved_singularity", "scene_curved.xml", "curved_panel", 30.0),
+    "curved_panel": ("curved_raster.toml", "scene_curved.xml", "curved_panel", 30.0),
+    "curved_stand": ("online_curved_singularity", "scene_curved.xml", "curved_panel", 30.0),
 }
-"""Case -> (scenario golden, scene, part, target DFT [um]) as the scenario stages them."""
-START_TARGETS = {"raster": 417, "box_point_to_point": 15, "curved_panel": 19}
+"""Case -> (scenario golden or stroke script, scene, part, target DFT [um])."""
+CURVED_SEED = 6
+"""Seed of the simulated operator that teaches the curved-panel raster."""
+START_TARGETS = {"raster": 417, "box_point_to_point": 15, "curved_panel": 371, "curved_stand": 19}
 """Targets of the builder at commit 890de1b for each case (``--baseline-tree`` measures)."""
 _COUNT_TARGETS = (
     "import sys; from twin.teach import read_recording; "
@@ -61,37 +73,54 @@ _COUNT_TARGETS = (
 )
 
 
-def _recording_path(scenario: str) -> Path:
-    return ROOT / "tests" / "golden" / scenario / "recording.csv"
-
-
-def baseline_targets(tree: Path, recording: Path) -> int:
-    """Targets the builder in source tree ``tree`` makes of ``recording`` (a subprocess)."""
-    env = dict(os.environ, PYTHONPATH=str(tree))
-    done = subprocess.run(
-        [sys.executable, "-c", _COUNT_TARGETS, str(recording)],
-        cwd=tree,
-        env=env,
-        capture_output=True,
-        text=True,
-        check=True,
+def case_recording(name: str) -> Recording:
+    """The recording of case ``name``: its scenario golden's, or taught from its stroke script."""
+    source, scene, part, _ = CASES[name]
+    if not source.endswith(".toml"):
+        return read_recording(ROOT / "tests" / "golden" / source / "recording.csv")
+    teaching = OfflineTeaching(
+        name=name,
+        title=f"benchmark case {name}",
+        script=ROOT / "scenarios" / "strokes" / source,
+        mode="continuous",
+        stage=Stage(scene=scene, part=part),
+        seed=CURVED_SEED,
     )
+    recording = teaching.teach(RehearsalOptions()).recording
+    assert recording is not None, f"{source}: the simulated operator recorded nothing"
+    return recording
+
+
+def baseline_targets(tree: Path, recording: Recording) -> int:
+    """Targets the builder in source tree ``tree`` makes of ``recording`` (a subprocess)."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "recording.csv"
+        write_recording(path, recording)
+        env = dict(os.environ, PYTHONPATH=str(tree))
+        done = subprocess.run(
+            [sys.executable, "-c", _COUNT_TARGETS, str(path)],
+            cwd=tree,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
     return int(done.stdout.strip())
 
 
 def measure_case(name: str, tree: Path | None) -> dict[str, object]:
     """The figures of one case."""
-    scenario, scene, part, target_um = CASES[name]
-    path = _recording_path(scenario)
-    recording = read_recording(path)
-    built = build_program(recording, BuildConfig(), source=path.name)
+    _, scene, part, target_um = CASES[name]
+    recording = case_recording(name)
+    built = build_program(recording, BuildConfig(), source=f"{name}.csv")
     quality = program_quality(built)
     check = check_program(built, recording, part, target_um, ControllerConfig(scene=scene))
-    base = START_TARGETS[name] if tree is None else baseline_targets(tree, path)
+    base = START_TARGETS[name] if tree is None else baseline_targets(tree, recording)
     return {
         "targets": quality.targets,
         "targets_per_stroke": list(quality.targets_per_stroke),
         "speeds": quality.speeds,
+        "travel_speeds": quality.travel_speeds,
         "arcs": quality.arcs,
         "delta_coverage_pts": check.coverage_pts,
         "delta_mean_dft_pct": check.mean_dft_pct,

@@ -14,6 +14,7 @@ REPORT_KEYS = {
     "targets",
     "targets_per_stroke",
     "speeds",
+    "travel_speeds",
     "zones",
     "arcs",
     "noise_floor_mm",
@@ -36,7 +37,9 @@ def test_build_json_reports_the_quality_and_the_score_delta(tmp_path):
     assert report.keys() >= REPORT_KEYS
     assert report["targets_per_stroke"] == [4, 4, 4, 4, 4]
     assert sum(report["targets_per_stroke"]) == report["targets"]
-    assert report["speeds"] == len(report["speeds_mm_s"])
+    # speeds counts the paint levels (--max-speeds bounds them), travel_speeds vTravel
+    assert (report["speeds"], report["travel_speeds"]) == (1, 1)
+    assert report["speeds"] + report["travel_speeds"] == len(report["speeds_mm_s"])
     assert sum(report["zones"].values()) == report["targets"] and report["arcs"] == 0
     assert 0.0 < report["noise_floor_mm"] < 5.0 and 0.0 < report["noise_floor_deg"] < 1.0
     delta = report["score_delta"]

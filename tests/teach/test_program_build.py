@@ -121,15 +121,23 @@ def test_brush_events_speeds_and_zones(panel, panel_program):
         assert panel.brush[lo] == 2 and panel.brush[hi] == 0 and panel.brush[hi - 1] == 2
 
 
-def test_point_to_point_keeps_every_point_at_the_default_speed():
+def test_point_to_point_keeps_every_point_at_its_taught_speed():
     box = read_recording(GOLDEN / "box_point_to_point.csv")
     built = build_program(box, BuildConfig(tol_mm=50, tol_deg=30), brushes=BRUSHES)
     painted = np.flatnonzero(box.brush[:-1] != 0)  # each taught stroke: its two points
     assert built.kept.tolist() == sorted({*painted.tolist(), *(painted + 1).tolist()})
     kept_pos = [t.pos_mm for t in built.kept_targets]
     np.testing.assert_allclose(kept_pos, box.pos_mm[built.kept], atol=5e-3)
-    assert [s.targets for s in built.strokes] == [4, 4, 4, 4]
-    assert {m.speed_mm_s for m in built.moves if m.brush} == {300.0}
+    # stroke 2 (440 mm/s) is split 18 mm after its start, where a joint limits the speed
+    assert [s.targets for s in built.strokes] == [4, 5, 4, 4]
+    assert sum(built.split_points) == 1
+    # each stroke's length over the time between its clicks, in levels of 5 mm/s within 5 %
+    taught = np.linalg.norm(box.pos_mm[painted + 1] - box.pos_mm[painted], axis=1) / (
+        box.t_s[painted + 1] - box.t_s[painted]
+    )
+    speeds = np.array([stroke.speeds_mm_s for stroke in built.strokes])  # one each
+    assert np.all(np.abs(taught / speeds[:, 0] - 1.0) <= 0.05)
+    assert speeds[:, 0].tolist() == [270.0, 440.0, 245.0, 205.0]
     fast = build_program(box, BuildConfig(speed_mm_s=450), brushes=BRUSHES)
     assert {m.speed_mm_s for m in fast.moves if m.brush} == {450.0}
 

@@ -73,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--speed-mm-s",
         type=float,
         default=None,
-        help="paint speed [mm/s] (default: recorded timing; 300 for point-to-point)",
+        help="paint speed [mm/s] (default: a few levels of the recorded timing)",
     )
     build.add_argument(
         "--travel-speed-mm-s", type=float, default=800.0, help="speed with the gun off [mm/s]"

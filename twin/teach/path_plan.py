@@ -14,7 +14,9 @@
    (:mod:`twin.teach.speed_levels`), one travel speed;
 5. per point its zone (:mod:`twin.teach.zone_fit`): ``fine`` where the gun stood.
 
-Point-to-point recordings keep every taught point, get no arcs and a fixed paint speed.
+Point-to-point recordings keep every taught point and get no arcs; each painted segment's
+taught speed is its length over the time between its two points (the replay of a recording
+moves the gun between the taught points at the operator's click timing).
 """
 
 import math
@@ -35,7 +37,7 @@ from twin.teach.reduction import (
     reduce_path,
     smooth_orientation,
 )
-from twin.teach.speed_levels import quantise_speeds, speed_levels
+from twin.teach.speed_levels import quantise_speeds, segment_speeds_mm_s, speed_levels
 from twin.teach.standing_spray import gun_stands
 from twin.teach.zone_fit import fit_zones
 
@@ -58,7 +60,7 @@ class PlanSettings:
         reduction: the user's tolerances and the segment cap.
         prefilter_window: samples of the position pre-filter (odd; 1 = none).
         point_to_point: every sample is a taught point (kept, no arcs, no smoothing).
-        paint_speed_mm_s: a fixed paint speed [mm/s], or None for the recorded timing.
+        paint_speed_mm_s: a fixed paint speed [mm/s], or None for the taught timing.
         travel_speed_mm_s: the one travel speed [mm/s].
         speed_quantum_mm_s: speeds are rounded to multiples of this [mm/s].
         max_speeds: most paint speed levels.
@@ -266,12 +268,17 @@ def _speeds(
         )[0]
     )
     speed = np.full(kept.size - 1, travel)
-    if settings.point_to_point or settings.paint_speed_mm_s is not None:
+    if settings.paint_speed_mm_s is not None:
         speed[paint] = settings.paint_speed_mm_s
         return speed, 0.0
-    taught = _taught_speeds_mm_s(t_s, pos, kept)
-    starts = np.concatenate(([True], (brush[kept[1:-1]] != brush[kept[:-2]]) | ~paint[:-1]))
-    stroke = np.where(paint, np.cumsum(starts & paint) - 1, -1)
+    if settings.point_to_point:
+        # Between taught points the gun moves at one speed: no ramps to absorb.
+        taught = segment_speeds_mm_s(pos, t_s, kept)
+        stroke = np.where(paint, np.arange(paint.size), -1)
+    else:
+        taught = _taught_speeds_mm_s(t_s, pos, kept)
+        starts = np.concatenate(([True], (brush[kept[1:-1]] != brush[kept[:-2]]) | ~paint[:-1]))
+        stroke = np.where(paint, np.cumsum(starts & paint) - 1, -1)
     levels = speed_levels(
         taught,
         lengths,

@@ -67,14 +67,16 @@ from twin.robot import (
     confdata,
     forward_kinematics,
     get_variant,
+    ik_path_rad,
     nearest_ik,
 )
 from twin.robot.variants import RobotVariant
-from twin.rotations import quat_multiply, quat_rotate
+from twin.rotations import quat_multiply, quat_rotate, quat_slerp
+from twin.teach.joint_speed_split import sample_move, slow_splits
 from twin.teach.path_plan import PlannedPath, PlanSettings, plan_path
 from twin.teach.recording import Recording
 from twin.teach.reduction import ReductionConfig, circle_through
-from twin.teach.zone_fit import STANDARD_ZONES, largest_zone
+from twin.teach.zone_fit import STANDARD_ZONES, largest_zone, zone_radius_mm
 from twin.text_input import parse_toml, read_text_file
 from twin.units import deg_to_rad
 
@@ -85,7 +87,6 @@ WITHIN_LIMITS = replace(DEFAULT_ASSESSMENT, joint_limit_warn_deg=0.0, wrist_sing
 singularities are allowed (the program runs with ``SingArea \\Wrist``), elbow and shoulder
 singularities are not."""
 POINT_TO_POINT_MODES = ("point_to_point", "online_point_to_point")
-DEFAULT_P2P_SPEED_MM_S = 300.0
 DEFAULT_TRAVEL_SPEED_MM_S = 800.0
 DEFAULT_TOL_MM = 5.0
 """Position tolerance of the build [mm]: a hand-held tracker's absolute accuracy (about 5 mm in
@@ -110,11 +111,11 @@ class BuildConfig:
         tol_mm: position tolerance of the reduction [mm].
         tol_deg: orientation tolerance of the reduction [deg].
         max_segment_mm: longest kept segment [mm].
-        speed_mm_s: painting speed [mm/s]; None = recorded timing for continuous recordings and
-            :data:`DEFAULT_P2P_SPEED_MM_S` for point-to-point ones.
+        speed_mm_s: painting speed [mm/s]; None = the taught timing (a few levels of it).
         travel_speed_mm_s: speed where the gun is off (approach, retreat, between strokes).
-        speed_quantum_mm_s: speeds are rounded to multiples of this [mm/s].
-        max_speeds: most paint speed levels of a continuous recording.
+        speed_quantum_mm_s: speeds are rounded to multiples of this [mm/s]; the default 5
+            moves the film of a paint level by at most 2 % at 125 mm/s and above.
+        max_speeds: most paint speed levels.
         speed_tol_pct: film error the speed levels may cause against the taught timing [%].
         zone: the largest fly-by zone (z0 ... z200); each zone fits its corner.
         prefilter: ``"none"`` or ``"ma:N"`` (centred moving average over N samples, N odd).
@@ -142,7 +143,7 @@ class BuildConfig:
     max_segment_mm: float = DEFAULT_MAX_SEGMENT_MM
     speed_mm_s: float | None = None
     travel_speed_mm_s: float = DEFAULT_TRAVEL_SPEED_MM_S
-    speed_quantum_mm_s: float = 10.0
+    speed_quantum_mm_s: float = 5.0
     max_speeds: int = 4
     speed_tol_pct: float = 5.0
     zone: str = "z200"
@@ -242,6 +243,17 @@ class PathKinematics(Protocol):
         """TCP positions in the base frame [mm] (n, 3) of joint configurations [deg] (n, 6)."""
         ...
 
+    def speed_limits_mm_s(
+        self, pos_mm: FloatArray, quat: FloatArray, seed_deg: FloatArray
+    ) -> FloatArray | None:
+        """Per step of a sampled path (n, 3) / (n, 4) the highest TCP speed [mm/s] (n-1,).
+
+        The highest speed at which no joint exceeds its speed limit, with the joints
+        following the path continuously from ``seed_deg`` (6,); None when they cannot (the
+        path leaves the reach or passes a singularity).
+        """
+        ...
+
 
 @dataclass(frozen=True)
 class RobotKinematics:
@@ -294,6 +306,18 @@ class RobotKinematics:
         pos_m, _ = forward_kinematics(deg_to_rad(q_deg), self.variant, self.tool)
         return 1000.0 * pos_m
 
+    def speed_limits_mm_s(
+        self, pos_mm: FloatArray, quat: FloatArray, seed_deg: FloatArray
+    ) -> FloatArray | None:
+        """The joint speeds of :mod:`twin.robot`'s variant along its branch-continuous IK."""
+        q_rad, bad = ik_path_rad(pos_mm, quat, deg_to_rad(seed_deg), self.tool, self.variant)
+        if bad is not None:
+            return None
+        step_mm = np.linalg.norm(np.diff(pos_mm, axis=0), axis=1)
+        max_rad_s = deg_to_rad(np.array(self.variant.max_speed_deg_s))
+        step_s = np.max(np.abs(np.diff(q_rad, axis=0)) / max_rad_s, axis=1)
+        return np.divide(step_mm, step_s, out=np.full(step_mm.shape, np.inf), where=step_s > 0)
+
 
 @dataclass(frozen=True)
 class Stroke:
@@ -332,10 +356,13 @@ class BuiltProgram:
         kept: indices of the recording samples the program goes through, shape (K,).
         plan: the planned path (noise floor, tolerances used, vias, speeds, zones).
         targets: the end target of every move in program order (per stroke: approach, kept
-            samples, retract); circle points are the moves' ``via``.
+            samples and split points, retract); circle points are the moves' ``via``.
         moves: the moves handed to the generator, in program order.
         strokes: the stroke routines.
         lint_config: the lint settings the program passed.
+        split_points: per target (as ``targets``) whether it splits a segment where a joint
+            limits the speed (:mod:`twin.teach.joint_speed_split`): a point on the planned
+            path, not a kept sample.
 
     """
 
@@ -346,14 +373,17 @@ class BuiltProgram:
     moves: tuple[Move, ...]
     strokes: tuple[Stroke, ...]
     lint_config: LintConfig = field(default_factory=LintConfig)
+    split_points: tuple[bool, ...] = ()
 
     @property
     def kept_targets(self) -> tuple[Target, ...]:
-        """The targets of the kept samples (``kept``), without the approach and retract ones."""
+        """The targets of the kept samples (``kept``): no approach, retract or split points."""
+        split = self.split_points or (False,) * len(self.targets)
         out: list[Target] = []
         first = 0
         for stroke in self.strokes:
-            out += self.targets[first + 1 : first + stroke.moves - 1]
+            inner = range(first + 1, first + stroke.moves - 1)
+            out += [self.targets[i] for i in inner if not split[i]]
             first += stroke.moves
         return tuple(out)
 
@@ -420,62 +450,21 @@ def build_program(
     plan = plan_path(
         recording.t_s, recording.pos_mm, recording.quat, recording.brush, _settings(config, p2p)
     )
-    pos, quat = plan.pos_mm, plan.quat
     runs = stroke_runs(recording.brush, plan.kept)
     kept = np.concatenate([plan.kept[lo : hi + 1] for lo, hi in runs])
-    rows: list[int] = []  # per robtarget in program order: its sample
-    circle: list[bool] = []  # per robtarget: a circle point
-    stroke_rows: list[int] = []
-    for lo, hi in runs:
-        first = len(rows)
-        rows += [int(plan.kept[lo])] * 2  # the approach, the stroke's first point
-        circle += [False, False]
-        for j in range(lo + 1, hi + 1):
-            if plan.via[j - 1] >= 0:
-                rows.append(int(plan.via[j - 1]))
-                circle.append(True)
-            rows.append(int(plan.kept[j]))
-            circle.append(False)
-        rows.append(int(plan.kept[hi]))  # the retract
-        circle.append(False)
-        stroke_rows.append(len(rows) - first)
-    is_via = np.array(circle, dtype=bool)
-    ends = np.cumsum(stroke_rows)
-    starts = np.concatenate(([0], ends[:-1]))
-    index = np.array(rows, dtype=np.int64)
-    all_pos = pos[index].copy()
-    all_quat = quat[index]
-    ends_of_strokes = np.concatenate((starts, ends - 1))
-    backs = _back_off_distances(
-        meta.wobj, pos[index[ends_of_strokes]], all_quat[ends_of_strokes], kin, config.approach_mm
-    )
-    back_mm = np.zeros(index.size)
-    back_mm[ends_of_strokes] = backs
-    for i in ends_of_strokes:
-        all_pos[i] = _backed_off(pos[index[i]], quat[index[i]], float(back_mm[i]))
-    base_pos, base_quat = _to_base(meta.wobj, all_pos, all_quat)
-    seeds = None
-    if recording.joints_deg is not None:  # online recording: stay on the robot's own branch
-        seeds = recording.joints_deg[index]
-    q_deg, conf, failed = kin.ik_path(base_pos, base_quat, seeds)
-    if failed is not None:
-        raise UnreachableTargetError(
-            _target_name(recording, index, starts, ends, failed, config) + " is not reachable"
-        )
-    path_targets = [
-        Target(
-            tuple(all_pos[i].tolist()),  # type: ignore[arg-type]
-            tuple(all_quat[i].tolist()),  # type: ignore[arg-type]
-            tuple(int(c) for c in conf[i]),  # type: ignore[arg-type]
-        )
-        for i in range(all_pos.shape[0])
-    ]
-    targets = tuple(t for t, v in zip(path_targets, is_via.tolist(), strict=True) if not v)
-    circle_points = tuple(t for t, v in zip(path_targets, is_via.tolist(), strict=True) if v)
+    rows = _program_rows(plan, runs, {})
+    path = _path_targets(recording, plan, rows, kin, config)
+    splits = _joint_speed_splits(plan, runs, rows, path, kin)
+    if splits:
+        rows = _program_rows(plan, runs, splits)
+        path = _path_targets(recording, plan, rows, kin, config)
+    targets = tuple(t for t, v in zip(path.targets, rows.circle, strict=True) if not v)
+    circle_points = tuple(t for t, v in zip(path.targets, rows.circle, strict=True) if v)
     travel = ["MoveJ"]
     back = np.array([0.0, 0.0, -1.0])
+    base_pos, base_quat, q_deg, back_mm = path.base_pos, path.base_quat, path.q_deg, path.back_mm
     for k in range(1, len(runs)):
-        a, b = int(ends[k - 1]) - 1, int(starts[k])
+        a, b = int(rows.ends[k - 1]) - 1, int(rows.starts[k])
         planes = (
             (base_pos[a - 1], quat_rotate(base_quat[a - 1], back)),
             (base_pos[b + 1], quat_rotate(base_quat[b + 1], back)),
@@ -484,7 +473,15 @@ def build_program(
         safe = clearance > 0 and joint_travel_is_safe(kin, q_deg[a], q_deg[b], planes, clearance)
         travel.append("MoveJ" if safe else "MoveL")
     routines, strokes = _routines(
-        recording, plan, runs, targets, circle_points, back_mm[~is_via], travel, config
+        recording,
+        plan,
+        runs,
+        splits,
+        targets,
+        circle_points,
+        back_mm[~np.array(rows.circle, dtype=bool)],
+        travel,
+        config,
     )
     moves = tuple(m for r in routines for m in r.moves)
     tool_name = rapid_identifier(meta.tool_name, "t")
@@ -515,7 +512,182 @@ def build_program(
         raise RapidGenerateError(
             "generated program fails lint (a generator bug): " + "; ".join(map(str, problems[:3]))
         )
-    return BuiltProgram(modules, kept, plan, targets, moves, strokes, lint_config)
+    split_points = tuple(
+        f > 0 for f, circle in zip(rows.fraction, rows.circle, strict=True) if not circle
+    )
+    return BuiltProgram(modules, kept, plan, targets, moves, strokes, lint_config, split_points)
+
+
+@dataclass(frozen=True)
+class _ProgramRows:
+    """The robtargets of a program in order, each a pose on the planned path.
+
+    Attributes:
+        start: per robtarget the sample it lies at (or the segment it lies on starts at).
+        end: the sample its segment ends at (``start`` for a point on the path).
+        fraction: how far along that segment it lies (0: at ``start``).
+        circle: whether it is a circle point.
+        point_row: per planned point (position in ``plan.kept``) its robtarget.
+        starts: per stroke its first robtarget (the approach).
+        ends: per stroke one past its last robtarget (the retract).
+
+    """
+
+    start: list[int]
+    end: list[int]
+    fraction: list[float]
+    circle: list[bool]
+    point_row: dict[int, int]
+    starts: NDArray[np.int64]
+    ends: NDArray[np.int64]
+
+
+def _program_rows(
+    plan: PlannedPath, runs: list[tuple[int, int]], splits: dict[int, tuple[float, ...]]
+) -> _ProgramRows:
+    """The robtargets of the strokes ``runs`` of ``plan``.
+
+    Per stroke: its approach, its first point, per segment (its circle point,) its split points
+    and its end, its retract. ``splits`` gives the split fractions of a segment, keyed by its
+    end's position in ``plan.kept``.
+    """
+    start: list[int] = []
+    end: list[int] = []
+    fraction: list[float] = []
+    circle: list[bool] = []
+    point_row: dict[int, int] = {}
+    stroke_rows: list[int] = []
+
+    def add(a: int, b: int = -1, f: float = 0.0, is_circle: bool = False) -> None:
+        start.append(a)
+        end.append(a if b < 0 else b)
+        fraction.append(f)
+        circle.append(is_circle)
+
+    for lo, hi in runs:
+        first = len(start)
+        add(int(plan.kept[lo]))  # the approach
+        point_row[lo] = len(start)
+        add(int(plan.kept[lo]))
+        for j in range(lo + 1, hi + 1):
+            if plan.via[j - 1] >= 0:
+                add(int(plan.via[j - 1]), is_circle=True)
+            for f in splits.get(j, ()):
+                add(int(plan.kept[j - 1]), int(plan.kept[j]), f)
+            point_row[j] = len(start)
+            add(int(plan.kept[j]))
+        add(int(plan.kept[hi]))  # the retract
+        stroke_rows.append(len(start) - first)
+    ends = np.cumsum(stroke_rows).astype(np.int64)
+    starts = np.concatenate(([0], ends[:-1])).astype(np.int64)
+    return _ProgramRows(start, end, fraction, circle, point_row, starts, ends)
+
+
+@dataclass(frozen=True, eq=False)
+class _PathTargets:
+    """The robtargets of :class:`_ProgramRows`: poses, joints and confdata.
+
+    Attributes:
+        targets: every robtarget in program order (circle points included).
+        base_pos: their positions in the robot base frame [mm], shape (R, 3).
+        base_quat: their orientations there, shape (R, 4).
+        q_deg: the joints the builder's IK gives them [deg], shape (R, 6).
+        back_mm: the approach/retract distance of each (0 inside the strokes) [mm], (R,).
+
+    """
+
+    targets: tuple[Target, ...]
+    base_pos: FloatArray
+    base_quat: FloatArray
+    q_deg: FloatArray
+    back_mm: FloatArray
+
+
+def _path_targets(
+    recording: Recording,
+    plan: PlannedPath,
+    rows: _ProgramRows,
+    kin: PathKinematics,
+    config: BuildConfig,
+) -> _PathTargets:
+    """The targets of ``rows``: on the planned path, approach and retract backed off.
+
+    Raises:
+        UnreachableTargetError: a target without an IK solution (named by its stroke).
+
+    """
+    meta = recording.meta
+    start, end = np.array(rows.start), np.array(rows.end)
+    fraction = np.array(rows.fraction)
+    pos, quat = plan.pos_mm, plan.quat
+    all_pos = pos[start] + fraction[:, None] * (pos[end] - pos[start])
+    all_quat = quat[start].copy()
+    on_segment = fraction > 0
+    all_quat[on_segment] = quat_slerp(
+        quat[start[on_segment]], quat[end[on_segment]], fraction[on_segment]
+    )
+    ends_of_strokes = np.concatenate((rows.starts, rows.ends - 1))
+    backs = _back_off_distances(
+        meta.wobj,
+        all_pos[ends_of_strokes],
+        all_quat[ends_of_strokes],
+        kin,
+        config.approach_mm,
+    )
+    back_mm = np.zeros(start.size)
+    back_mm[ends_of_strokes] = backs
+    for i in ends_of_strokes:
+        all_pos[i] = _backed_off(all_pos[i], all_quat[i], float(back_mm[i]))
+    base_pos, base_quat = _to_base(meta.wobj, all_pos, all_quat)
+    seeds = None
+    if recording.joints_deg is not None:  # online recording: stay on the robot's own branch
+        seeds = recording.joints_deg[start]
+    q_deg, conf, failed = kin.ik_path(base_pos, base_quat, seeds)
+    if failed is not None:
+        raise UnreachableTargetError(
+            _target_name(recording, start, rows.starts, rows.ends, failed, config)
+            + " is not reachable"
+        )
+    targets = tuple(
+        Target(
+            tuple(all_pos[i].tolist()),  # type: ignore[arg-type]
+            tuple(all_quat[i].tolist()),  # type: ignore[arg-type]
+            tuple(int(c) for c in conf[i]),  # type: ignore[arg-type]
+        )
+        for i in range(all_pos.shape[0])
+    )
+    return _PathTargets(targets, base_pos, base_quat, q_deg, back_mm)
+
+
+def _joint_speed_splits(
+    plan: PlannedPath,
+    runs: list[tuple[int, int]],
+    rows: _ProgramRows,
+    path: _PathTargets,
+    kin: PathKinematics,
+) -> dict[int, tuple[float, ...]]:
+    """Per painted straight segment whose joints cannot keep its speed: where to split it.
+
+    Keyed by the segment's end (its position in ``plan.kept``); see
+    :mod:`twin.teach.joint_speed_split`.
+    """
+    splits: dict[int, tuple[float, ...]] = {}
+    for lo, hi in runs:
+        for j in range(lo + 1, hi + 1):
+            if plan.via[j - 1] >= 0 or not plan.paint[j - 1]:
+                continue
+            a, b = rows.point_row[j - 1], rows.point_row[j]
+            pos, quat = sample_move(
+                path.base_pos[a], path.base_quat[a], path.base_pos[b], path.base_quat[b]
+            )
+            limit = kin.speed_limits_mm_s(pos, quat, path.q_deg[a])
+            if limit is None:  # the branch cannot follow the line: the controller will say
+                continue
+            length = float(np.linalg.norm(path.base_pos[b] - path.base_pos[a]))
+            found = slow_splits(limit, float(plan.speed_mm_s[j - 1]), length)
+            if found:
+                splits[j] = found
+    return splits
 
 
 def program_file_names(first: str, built: BuiltProgram) -> tuple[str, ...]:
@@ -675,14 +847,11 @@ def _target_name(
 
 
 def _settings(config: BuildConfig, p2p: bool) -> PlanSettings:
-    paint = config.speed_mm_s
-    if p2p and paint is None:
-        paint = DEFAULT_P2P_SPEED_MM_S
     return PlanSettings(
         reduction=config.reduction,
         prefilter_window=_prefilter_window(config.prefilter),
         point_to_point=p2p,
-        paint_speed_mm_s=paint,
+        paint_speed_mm_s=config.speed_mm_s,
         travel_speed_mm_s=config.travel_speed_mm_s,
         speed_quantum_mm_s=config.speed_quantum_mm_s,
         max_speeds=config.max_speeds,
@@ -696,6 +865,7 @@ def _routines(
     recording: Recording,
     plan: PlannedPath,
     runs: list[tuple[int, int]],
+    splits: dict[int, tuple[float, ...]],
     targets: tuple[Target, ...],
     circle_points: tuple[Target, ...],
     back_mm: FloatArray,
@@ -705,7 +875,8 @@ def _routines(
     """The stroke routines: travel to the approach, in, the stroke, the retract.
 
     ``targets`` are the moves' end targets and ``back_mm`` their approach/retract distances
-    (0 inside the strokes); ``circle_points`` the vias of the arcs, in program order.
+    (0 inside the strokes); ``circle_points`` the vias of the arcs, in program order;
+    ``splits`` the split points of the segments (see :func:`_program_rows`).
     """
     brush = recording.brush
     kept = plan.kept
@@ -716,15 +887,11 @@ def _routines(
     t = 0
     for k, (lo, hi) in enumerate(runs):
         last_stroke = k == len(runs) - 1
-        retract = t + hi - lo + 2
-        approach_zone = largest_zone(0.5 * float(back_mm[t]), config.zone)
-        retract_zone = (
-            "fine" if last_stroke else largest_zone(0.5 * float(back_mm[retract]), config.zone)
-        )
         moves = [
-            Move(travel_moves[k], targets[t], travel, approach_zone),
+            Move(travel_moves[k], targets[t], travel, largest_zone(0.5 * back_mm[t], config.zone)),
             Move("MoveL", targets[t + 1], travel, "fine"),
         ]
+        n = t + 2
         used: list[int] = []
         speeds: set[float] = set()
         length = 0.0
@@ -735,12 +902,32 @@ def _routines(
             if on and on not in used:
                 used.append(on)
             speeds.add(speed)
+            segment_mm = _segment_length_mm(plan, j - 1)
             zone = "fine" if j == hi else plan.zone[j]
+            cuts = splits.get(j, ())
+            if cuts:  # the pieces of a split move: each zone within half its shorter piece
+                pieces = segment_mm * np.diff([0.0, *cuts, 1.0])
+                fits = [
+                    largest_zone(0.5 * float(m), config.zone)
+                    for m in np.minimum(pieces[:-1], pieces[1:])
+                ]
+                moves[-1] = replace(
+                    moves[-1],
+                    zone=_smaller_zone(
+                        moves[-1].zone, largest_zone(0.5 * float(pieces[0]), config.zone)
+                    ),
+                )
+                for fit in fits:
+                    moves.append(Move("PaintL", targets[n], speed, fit, on))
+                    n += 1
+                zone = _smaller_zone(zone, largest_zone(0.5 * float(pieces[-1]), config.zone))
             instruction = "PaintL" if via is None else "PaintC"
             wait = float(plan.wait_s[j])
-            moves.append(Move(instruction, targets[t + 1 + j - lo], speed, zone, on, via, wait))
-            length += _segment_length_mm(plan, j - 1)
-        moves.append(Move("PaintL", targets[retract], travel, retract_zone, 0))
+            moves.append(Move(instruction, targets[n], speed, zone, on, via, wait))
+            n += 1
+            length += segment_mm
+        retract_zone = "fine" if last_stroke else largest_zone(0.5 * back_mm[n], config.zone)
+        moves.append(Move("PaintL", targets[n], travel, retract_zone, 0))
         name = f"Stroke{k + 1}"
         stroke = Stroke(
             name,
@@ -755,8 +942,13 @@ def _routines(
         )
         routines.append(Routine(name, (_stroke_comment(stroke),), tuple(moves)))
         strokes.append(stroke)
-        t += hi - lo + 3
+        t = n + 1
     return tuple(routines), tuple(strokes)
+
+
+def _smaller_zone(a: str, b: str) -> str:
+    """The zone of ``a`` and ``b`` with the smaller radius (``fine`` the smallest)."""
+    return a if zone_radius_mm(a) <= zone_radius_mm(b) else b
 
 
 def _segment_length_mm(plan: PlannedPath, j: int) -> float:
@@ -795,8 +987,6 @@ def _header(
     meta = recording.meta
     p2p = meta.mode in POINT_TO_POINT_MODES
     speed = "recorded timing" if config.speed_mm_s is None else f"{config.speed_mm_s:g} mm/s"
-    if p2p and config.speed_mm_s is None:
-        speed = f"{DEFAULT_P2P_SPEED_MM_S:g} mm/s"
     prefilter = "none (point-to-point)" if p2p else config.prefilter
     return (
         f"paint-twin {__version__}: twin rapid build",

@@ -20,7 +20,8 @@ class ProgramQuality:
         targets: robtargets of the program (circle points included).
         targets_per_stroke: robtargets of each stroke routine (approach, retract and circle
             points included).
-        speeds: distinct speeddata of the program.
+        speeds: distinct paint speeds (``vPaint<v>``: the levels ``--max-speeds`` bounds).
+        travel_speeds: distinct travel speeds (``vTravel``: one, ``--travel-speed-mm-s``).
         zones: moves per zonedata name (``fine``, ``z5``, ...).
         arcs: circular moves (PaintC/MoveC: the moves with a circle point).
         noise_floor_mm: position noise of the recording the reduction respected [mm].
@@ -31,6 +32,7 @@ class ProgramQuality:
     targets: int
     targets_per_stroke: tuple[int, ...]
     speeds: int
+    travel_speeds: int
     zones: dict[str, int]
     arcs: int
     noise_floor_mm: float
@@ -42,6 +44,7 @@ class ProgramQuality:
             "targets": self.targets,
             "targets_per_stroke": list(self.targets_per_stroke),
             "speeds": self.speeds,
+            "travel_speeds": self.travel_speeds,
             "zones": dict(self.zones),
             "arcs": self.arcs,
             "noise_floor_mm": self.noise_floor_mm,
@@ -56,7 +59,8 @@ def program_quality(built: BuiltProgram) -> ProgramQuality:
     return ProgramQuality(
         targets=len(built.targets) + arcs,
         targets_per_stroke=tuple(stroke.targets for stroke in built.strokes),
-        speeds=len({(move.paints, move.speed_mm_s) for move in built.moves}),
+        speeds=len({move.speed_mm_s for move in built.moves if move.paints}),
+        travel_speeds=len({move.speed_mm_s for move in built.moves if not move.paints}),
         zones=dict(sorted(zones.items())),
         arcs=arcs,
         noise_floor_mm=round(float(built.plan.noise_floor.pos_mm), 3),

@@ -3,7 +3,9 @@
 The film a stroke leaves goes with 1/v (docs/architecture.md §9), so programming a segment
 taught at ``v`` with the level ``L`` changes its film by ``v / L - 1``. The levels are chosen
 so that this error stays within a tolerance for every painted segment, with as few levels as
-possible and at most ``max_levels`` (above that the tolerance is widened until they fit). The
+possible and at most ``max_levels`` (above that the tolerance is widened until they fit), each
+level a multiple of the speed quantum that keeps its group within the tolerance (a lone speed
+that none does takes the nearest multiple). The
 accelerating and braking segments at the ends of a stroke, and the segments within the
 tolerance of the stroke's cruise speed, take the stroke's cruise speed (its length-weighted
 median) before the clustering, so a stroke's ramps never get speeds of their own
@@ -101,12 +103,11 @@ def speed_levels(
         return SpeedLevels(out, (), 0.0)
     tol = tol_pct / 100.0
     speeds = np.unique(taught[painted])
-    groups = _groups(speeds, tol)
+    groups = _groups(speeds, tol, quantum_mm_s)
     while len(groups) > max_levels:
         tol = tol * 1.25 + 1e-3
-        groups = _groups(speeds, tol)
-    for lo, hi in groups:
-        level = max(round(0.5 * (lo + hi) / quantum_mm_s), 1) * quantum_mm_s
+        groups = _groups(speeds, tol, quantum_mm_s)
+    for lo, hi, level in groups:
         out[painted[(taught[painted] >= lo) & (taught[painted] <= hi)]] = level
     # The film error of the segments the clustering moved (ramps keep their stroke's level).
     own = painted[np.isfinite(v[painted]) & (taught[painted] == v[painted])]
@@ -141,19 +142,42 @@ def _weighted_median(values: FloatArray, weights: FloatArray) -> float:
     return float(values[order][int(np.searchsorted(cum, 0.5 * cum[-1]))])
 
 
-def _groups(sorted_speeds: FloatArray, tol: float) -> list[tuple[float, float]]:
-    """Fewest consecutive groups that one level each covers within ``tol`` (greedy, optimal).
+def _groups(
+    sorted_speeds: FloatArray, tol: float, quantum_mm_s: float
+) -> list[tuple[float, float, float]]:
+    """Fewest consecutive groups, each with one level that covers it within ``tol``.
 
-    A group [lo, hi] is covered by the level (lo + hi) / 2 when ``hi / lo <= (1 + t) / (1 - t)``
-    for the balanced error ``t``: ``(hi - lo) / (hi + lo) <= tol``.
+    Greedy (optimal for covering sorted values with intervals): a group ``[lo, hi]`` grows while
+    a multiple of ``quantum_mm_s`` keeps the film error ``|v / L - 1|`` of both its ends within
+    ``tol``, i.e. lies in ``[hi / (1 + tol), lo / (1 - tol)]``. Returns ``(lo, hi, level)``.
     """
-    groups: list[tuple[float, float]] = []
-    lo = float(sorted_speeds[0])
-    prev = lo
+    groups: list[tuple[float, float, float]] = []
+    lo = prev = float(sorted_speeds[0])
+    level = _level(lo, lo, tol, quantum_mm_s)
     for x in sorted_speeds[1:].tolist():
-        if (x - lo) / (x + lo) > tol:
-            groups.append((lo, prev))
-            lo = x
-        prev = x
-    groups.append((lo, prev))
+        wider = _level(lo, x, tol, quantum_mm_s)
+        if wider is None:
+            groups.append((lo, prev, level if level is not None else _nearest(lo, quantum_mm_s)))
+            lo, wider = x, _level(x, x, tol, quantum_mm_s)
+        prev, level = x, wider
+    groups.append((lo, prev, level if level is not None else _nearest(lo, quantum_mm_s)))
     return groups
+
+
+def _level(lo: float, hi: float, tol: float, quantum_mm_s: float) -> float | None:
+    """The multiple of ``quantum_mm_s`` nearest ``(lo + hi) / 2`` that keeps both within ``tol``.
+
+    None when there is none (a lone speed then takes :func:`_nearest`).
+    """
+    least = max(math.ceil(hi / (1.0 + tol) / quantum_mm_s - 1e-9), 1)
+    middle = round(0.5 * (lo + hi) / quantum_mm_s)
+    if tol >= 1.0:  # any level above hi / (1 + tol) keeps both within tol
+        return float(max(middle, least) * quantum_mm_s)
+    most = math.floor(lo / (1.0 - tol) / quantum_mm_s + 1e-9)
+    if least > most:
+        return None
+    return float(min(max(middle, least), most) * quantum_mm_s)
+
+
+def _nearest(speed_mm_s: float, quantum_mm_s: float) -> float:
+    return float(max(round(speed_mm_s / quantum_mm_s), 1) * quantum_mm_s)
