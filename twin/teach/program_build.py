@@ -10,10 +10,12 @@ The glue between a :class:`~twin.teach.recording.Recording` and :mod:`rapid.prog
    target ``approach_mm`` back along the tool axis from its first and last points; the gun-off
    samples between strokes are left out (the robot travels from one retract to the next
    approach instead);
-3. per stroke segment: the brush of its start sample, a speed (a few levels of the recorded
-   timing for continuous recordings, ``speed_mm_s`` for point-to-point), a circle point for an
-   arc, and a zone that fits its corner inside the stroke, ``fine`` at its first and last
-   points; approach, retract and travel at the one travel speed;
+3. per stroke segment: the brush of its start sample, a speed (a few levels of the taught
+   timing, or ``speed_mm_s``), a circle point for an arc, a zone that fits its corner inside
+   the stroke, ``fine`` at its first and last points, and a ``WaitTime`` where the gun stood
+   spraying; approach, retract and travel at the one travel speed; a painted straight move on
+   which a joint cannot keep the speed is split so that only that piece slows
+   (:mod:`twin.teach.joint_speed_split`);
 4. travel from one retract to the next approach is a MoveJ where that is safe (see
    :func:`joint_travel_is_safe`), else a MoveL;
 5. confdata from the closed-form IK of :mod:`twin.robot` (nearest branch along the path, or
