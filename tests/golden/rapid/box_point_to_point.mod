@@ -4,10 +4,13 @@ MODULE box_point_to_point
   ! source: box_point_to_point.csv (mode point_to_point, robot irb52_7_145, 9 samples, 8 kept)
   ! tolerances: 5 mm, 1 deg; max segment 2000 mm; prefilter none (point-to-point)
   ! noise floor: 0.00 mm, 0.00 deg; reduced with 5 mm, 1 deg
-  ! paint speed: 300 mm/s (at most 4 levels within 5 % film error); travel 800 mm/s; zones fitted up to z200
+  ! paint speed: recorded timing (at most 4 levels within 5 % film error); travel 800 mm/s; zones fitted up to z200
   PERS tooldata paint_gun := [TRUE,[[176.777,0,176.777],[0.92388,0,0.382683,0]],[5,[88.3883,0,88.3883],[1,0,0,0],0,0,0]];
   PERS wobjdata wobjPart := [FALSE,TRUE,"",[[700,-200,500],[1,0,0,0]],[[0,0,0],[1,0,0,0]]];
-  CONST speeddata vPaint300 := [300,500,5000,1000];
+  CONST speeddata vPaint205 := [205,500,5000,1000];
+  CONST speeddata vPaint245 := [245,500,5000,1000];
+  CONST speeddata vPaint270 := [270,500,5000,1000];
+  CONST speeddata vPaint440 := [440,500,5000,1000];
   CONST speeddata vTravel := [800,500,5000,1000];
   CONST robtarget p1 := [[-50.112,70.3101,350.367],[-0.00061146,-1.501E-05,-1,-0.000488853],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
   CONST robtarget p2 := [[-49.9897,70.4079,250.367],[-0.00061146,-1.501E-05,-1,-0.000488853],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
@@ -15,16 +18,17 @@ MODULE box_point_to_point
   CONST robtarget p4 := [[649.82,69.9022,274.842],[-0.000535461,-0.000277232,-1,-0.000167877],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
   CONST robtarget p5 := [[650.167,199.985,275.224],[-8.1016E-05,0.000155121,-1,4.4625E-05],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
   CONST robtarget p6 := [[650.171,199.983,250.224],[-8.1016E-05,0.000155121,-1,4.4625E-05],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p7 := [[-50.5542,200.47,249.971],[0.000362874,-0.000258386,-1,-0.00084914],[-1,0,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p8 := [[-50.4817,200.3,349.971],[0.000362874,-0.000258386,-1,-0.00084914],[-1,0,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p9 := [[-49.6759,330.192,349.886],[0.000599336,-0.000759271,-0.999999,0.00116367],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p10 := [[-49.7959,329.959,249.886],[0.000599336,-0.000759271,-0.999999,0.00116367],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p11 := [[650.139,330.247,249.939],[0.000696204,0.000974506,-0.999999,0.000166774],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p12 := [[650.174,330.256,274.939],[0.000696204,0.000974506,-0.999999,0.000166774],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p13 := [[500.049,-174.687,251.403],[0.000533763,-0.00016964,-0.966085,-0.258222],[-1,0,0,2],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p14 := [[499.954,-124.794,164.739],[0.000533763,-0.00016964,-0.966085,-0.258222],[-1,0,0,2],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p15 := [[-50.4543,-124.882,164.799],[-0.000728677,0.000411843,-0.96626,-0.257567],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
-  CONST robtarget p16 := [[-50.5739,-174.657,251.531],[-0.000728677,0.000411843,-0.96626,-0.257567],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p7 := [[632.185,199.996,250.218],[-6.96227E-05,0.000144508,-1,2.16848E-05],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p8 := [[-50.5542,200.47,249.971],[0.000362874,-0.000258386,-1,-0.00084914],[-1,0,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p9 := [[-50.4817,200.3,349.971],[0.000362874,-0.000258386,-1,-0.00084914],[-1,0,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p10 := [[-49.6759,330.192,349.886],[0.000599336,-0.000759271,-0.999999,0.00116367],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p11 := [[-49.7959,329.959,249.886],[0.000599336,-0.000759271,-0.999999,0.00116367],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p12 := [[650.139,330.247,249.939],[0.000696204,0.000974506,-0.999999,0.000166774],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p13 := [[650.174,330.256,274.939],[0.000696204,0.000974506,-0.999999,0.000166774],[0,-1,0,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p14 := [[500.049,-174.687,251.403],[0.000533763,-0.00016964,-0.966085,-0.258222],[-1,0,0,2],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p15 := [[499.954,-124.794,164.739],[0.000533763,-0.00016964,-0.966085,-0.258222],[-1,0,0,2],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p16 := [[-50.4543,-124.882,164.799],[-0.000728677,0.000411843,-0.96626,-0.257567],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
+  CONST robtarget p17 := [[-50.5739,-174.657,251.531],[-0.000728677,0.000411843,-0.96626,-0.257567],[-1,0,-1,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
   PROC main()
     ConfL \Off;
     SingArea \Wrist;
@@ -34,39 +38,40 @@ MODULE box_point_to_point
     Stroke4;
   ENDPROC
   PROC Stroke1()
-    ! Stroke1: brush 2, 700 mm at 300 mm/s; samples 0-1; travel MoveJ
+    ! Stroke1: brush 2, 700 mm at 270 mm/s; samples 0-1; travel MoveJ
     MoveJ p1, vTravel, z50, paint_gun \WObj:=wobjPart;
     MoveL p2, vTravel, fine, paint_gun \WObj:=wobjPart;
     SetBrush 2;
-    PaintL p3, vPaint300, fine, paint_gun \WObj:=wobjPart;
+    PaintL p3, vPaint270, fine, paint_gun \WObj:=wobjPart;
     SetBrush 0;
     PaintL p4, vTravel, z10, paint_gun \WObj:=wobjPart;
   ENDPROC
   PROC Stroke2()
-    ! Stroke2: brush 2, 701 mm at 300 mm/s; samples 2-3; travel MoveJ
+    ! Stroke2: brush 2, 701 mm at 440 mm/s; samples 2-3; travel MoveJ
     MoveJ p5, vTravel, z10, paint_gun \WObj:=wobjPart;
     MoveL p6, vTravel, fine, paint_gun \WObj:=wobjPart;
     SetBrush 2;
-    PaintL p7, vPaint300, fine, paint_gun \WObj:=wobjPart;
+    PaintL p7, vPaint440, z5, paint_gun \WObj:=wobjPart;
+    PaintL p8, vPaint440, fine, paint_gun \WObj:=wobjPart;
     SetBrush 0;
-    PaintL p8, vTravel, z50, paint_gun \WObj:=wobjPart;
+    PaintL p9, vTravel, z50, paint_gun \WObj:=wobjPart;
   ENDPROC
   PROC Stroke3()
-    ! Stroke3: brush 2, 700 mm at 300 mm/s; samples 4-5; travel MoveJ
-    MoveJ p9, vTravel, z50, paint_gun \WObj:=wobjPart;
-    MoveL p10, vTravel, fine, paint_gun \WObj:=wobjPart;
+    ! Stroke3: brush 2, 700 mm at 245 mm/s; samples 4-5; travel MoveJ
+    MoveJ p10, vTravel, z50, paint_gun \WObj:=wobjPart;
+    MoveL p11, vTravel, fine, paint_gun \WObj:=wobjPart;
     SetBrush 2;
-    PaintL p11, vPaint300, fine, paint_gun \WObj:=wobjPart;
+    PaintL p12, vPaint245, fine, paint_gun \WObj:=wobjPart;
     SetBrush 0;
-    PaintL p12, vTravel, z10, paint_gun \WObj:=wobjPart;
+    PaintL p13, vTravel, z10, paint_gun \WObj:=wobjPart;
   ENDPROC
   PROC Stroke4()
-    ! Stroke4: brush 2, 550 mm at 300 mm/s; samples 6-7; travel MoveL
-    MoveL p13, vTravel, z50, paint_gun \WObj:=wobjPart;
-    MoveL p14, vTravel, fine, paint_gun \WObj:=wobjPart;
+    ! Stroke4: brush 2, 550 mm at 205 mm/s; samples 6-7; travel MoveL
+    MoveL p14, vTravel, z50, paint_gun \WObj:=wobjPart;
+    MoveL p15, vTravel, fine, paint_gun \WObj:=wobjPart;
     SetBrush 2;
-    PaintL p15, vPaint300, fine, paint_gun \WObj:=wobjPart;
+    PaintL p16, vPaint205, fine, paint_gun \WObj:=wobjPart;
     SetBrush 0;
-    PaintL p16, vTravel, fine, paint_gun \WObj:=wobjPart;
+    PaintL p17, vTravel, fine, paint_gun \WObj:=wobjPart;
   ENDPROC
 ENDMODULE
