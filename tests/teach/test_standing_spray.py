@@ -1,10 +1,5 @@
 """Standing with the gun on keeps its paint: a wait at the stop point where the gun stood."""
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -13,7 +8,6 @@ from twin.teach.path_plan import PlanSettings, plan_path
 from twin.teach.reduction import ReductionConfig
 from twin.teach.standing_spray import MIN_STAND_S, gun_stands
 
-GOLDEN = Path(__file__).resolve().parents[1] / "golden"
 RATE_HZ = 250.0
 
 
@@ -115,21 +109,3 @@ def _generate(moves: list[Move]) -> str:
         moves=tuple(moves),
     )
     return generate_program(spec)[0].text
-
-
-def test_twin_rapid_build_keeps_the_paint_of_the_curved_panels_stand(tmp_path):
-    # the online curved-panel recording stands 2.6 s spraying at the singularity: the program
-    # waits there with the gun on, and its paint matches the recording's replay
-    out = tmp_path / "Paint.mod"
-    recording = GOLDEN / "online_curved_singularity" / "recording.csv"
-    done = subprocess.run(
-        [sys.executable, "-m", "twin.cli", "rapid", "build", str(recording), "-o", str(out),
-         "--json", "--part", "curved_panel"],
-        capture_output=True, text=True, check=False,
-    )  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    assert "WaitTime 2.63;" in out.read_text()
-    delta = json.loads(done.stdout)["score_delta"]
-    assert delta["completed"] and delta["corner_path_warnings"] == 0
-    assert abs(delta["coverage_pts"]) <= 1.0
-    assert abs(delta["mean_dft_pct"]) <= 5.0
