@@ -3,7 +3,15 @@
 import numpy as np
 import pytest
 
-from rapid import Move, RapidGenerateError, Target
+from rapid import (
+    Move,
+    ProgramSpec,
+    RapidGenerateError,
+    Target,
+    ToolSpec,
+    WobjSpec,
+    generate_program,
+)
 from twin.teach.path_plan import PlanSettings, plan_path
 from twin.teach.reduction import ReductionConfig
 from twin.teach.standing_spray import MIN_STAND_S, gun_stands
@@ -99,8 +107,6 @@ def test_a_wait_follows_a_stop_point_only():
 
 
 def _generate(moves: list[Move]) -> str:
-    from rapid import ProgramSpec, ToolSpec, WobjSpec, generate_program
-
     spec = ProgramSpec(
         module_name="Paint",
         header=(),
