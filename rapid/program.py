@@ -46,7 +46,8 @@ each routine set at its first Paint move) and ``io`` (no RobotWare Paint: ``Move
 instead of ``PaintL``/``PaintC``, and the gun switched by
 ``SetDO`` on a digital output after the stop point where it changes, or, with a
 :class:`Trigger`, by ``TriggL`` with ``TriggIO`` data that set the output a distance or a time
-before the move's end: the gun opens before the stroke's first point and closes before its last).
+before the move's end: the gun opens before the stroke's first point and closes before its last;
+after a move with a wait it closes with ``SetDO`` once the wait is over).
 """
 
 import math
@@ -306,7 +307,9 @@ def _statements(
         if spec.style == "io":
             instruction = IO_INSTRUCTIONS.get(instruction, instruction)
             on = gun if move.brush is None else move.brush != 0
-            if on != gun and spec.trigger is None:
+            # After a wait the gun switches at the stop point (a trigger would switch it early).
+            waited = i > 0 and moves[i - 1].wait_s > 0
+            if on != gun and (spec.trigger is None or waited):
                 if i > 0 and moves[i - 1].zone.upper() != "FINE":
                     raise RapidGenerateError(
                         f"move {i + 1}: the gun switches after a fly-by point (style io needs "
@@ -315,7 +318,8 @@ def _statements(
                 lines.append(f"SetDO {spec.gun_signal}, {int(on)};")
             gun = on
             following = moves[i + 1].brush if i + 1 < len(moves) else None
-            if spec.trigger is not None and following is not None and (following != 0) != gun:
+            switches = following is not None and (following != 0) != gun
+            if spec.trigger is not None and switches and move.wait_s == 0:
                 trigger = TRIGGER_OFF_NAME if gun else TRIGGER_ON_NAME
                 if instruction != "MoveL":
                     raise RapidGenerateError(

@@ -9,6 +9,7 @@ from rapid import (
     RapidGenerateError,
     Target,
     ToolSpec,
+    Trigger,
     WobjSpec,
     generate_program,
 )
@@ -106,12 +107,27 @@ def test_a_wait_follows_a_stop_point_only():
     assert "PaintL p2, vPaint100, fine, tGun \\WObj:=wobjPart;\n    WaitTime 1.5;\n" in text
 
 
-def _generate(moves: list[Move]) -> str:
+def test_the_io_styles_gun_stays_open_through_the_wait():
+    target = Target((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), (0, 0, 0, 0))
+    moves = [
+        Move("MoveL", target, 800.0, "fine"),
+        Move("PaintL", target, 100.0, "fine", 1, None, 1.5),
+        Move("PaintL", target, 800.0, "fine", 0),
+    ]
+    for trigger in (None, Trigger(10.0)):  # a trigger would close the gun before the wait
+        text = _generate(moves, style="io", trigger=trigger)
+        assert "MoveL p2, vPaint100, fine, tGun \\WObj:=wobjPart;\n    WaitTime 1.5;\n" in text
+        assert "WaitTime 1.5;\n    SetDO doGunOn, 0;\n    MoveL p3, vTravel, fine" in text
+        assert "trGunOff, fine" not in text
+
+
+def _generate(moves: list[Move], **style: object) -> str:
     spec = ProgramSpec(
         module_name="Paint",
         header=(),
         tool=ToolSpec("tGun", (0.0, 0.0, 200.0), (1.0, 0.0, 0.0, 0.0), 5.0, (0.0, 0.0, 100.0)),
         wobj=WobjSpec("wobjPart", (1000.0, 0.0, 500.0), (1.0, 0.0, 0.0, 0.0)),
         moves=tuple(moves),
+        **style,  # type: ignore[arg-type]
     )
     return generate_program(spec)[0].text
