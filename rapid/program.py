@@ -24,6 +24,7 @@ Layout of a generated program (docs/architecture.md §10)::
         SetBrush 1;
         PaintL p3, vPaint350, z5, tGun \WObj:=wobjPart;
         PaintC p4, p5, vPaint350, fine, tGun \WObj:=wobjPart;
+        WaitTime 1.2;
         ...
       ENDPROC
     ENDMODULE
@@ -31,7 +32,8 @@ Layout of a generated program (docs/architecture.md §10)::
 Speeds are named by role: ``vPaint<v>`` for painting moves (a brush on), ``vTravel`` for the
 others (``vTravel<v>`` when a program has more than one travel speed). A circular move
 (``MoveC``/``PaintC``) names its circle point before its end point; targets are numbered
-``p1`` ... ``pN`` in program order, circle points included.
+``p1`` ... ``pN`` in program order, circle points included. A move with a wait is followed by
+``WaitTime`` (the robot stands at its stop point; a Paint move's gun sprays on meanwhile).
 
 With ``routines`` (one per stroke: ``Stroke1`` ... ``StrokeN``, each opened by its comment),
 ``main`` runs the prologue and calls them in order. Above ``max_module_lines`` the routines go
@@ -44,7 +46,8 @@ each routine set at its first Paint move) and ``io`` (no RobotWare Paint: ``Move
 instead of ``PaintL``/``PaintC``, and the gun switched by
 ``SetDO`` on a digital output after the stop point where it changes, or, with a
 :class:`Trigger`, by ``TriggL`` with ``TriggIO`` data that set the output a distance or a time
-before the move's end: the gun opens before the stroke's first point and closes before its last).
+before the move's end: the gun opens before the stroke's first point and closes before its last;
+after a move with a wait it closes with ``SetDO`` once the wait is over).
 """
 
 import math
@@ -93,6 +96,9 @@ class Move:
         brush: brush active during a PaintL/PaintC (``SetBrush`` is emitted when it changes);
             None for MoveJ/MoveL/MoveC.
         via: the circle point of a MoveC/PaintC; None for the others.
+        wait_s: a ``WaitTime`` after the move [s] (0: none); only after a stop point. The gun
+            stays as the move left it: after a Paint move with a brush on, it sprays on while
+            the robot stands.
 
     """
 
@@ -102,6 +108,7 @@ class Move:
     zone: str
     brush: int | None = None
     via: Target | None = None
+    wait_s: float = 0.0
 
     @property
     def paints(self) -> bool:
@@ -216,8 +223,9 @@ def generate_program(spec: ProgramSpec) -> tuple[GeneratedModule, ...]:
         RapidGenerateError: invalid names, unknown zone, non-positive speed, a brush on a
             MoveJ/MoveL/MoveC or none on a Paint move, a circle point missing on a
             MoveC/PaintC or given to another move, no moves, a first move that paints, an
-            unknown style, or an ``io`` gun switch the style cannot place (after a fly-by
-            point without a trigger, or a trigger on a MoveJ or a circular move).
+            unknown style, an ``io`` gun switch the style cannot place (after a fly-by
+            point without a trigger, or a trigger on a MoveJ or a circular move), or a negative
+            wait or one after a fly-by point.
 
     """
     _validate(spec)
@@ -299,7 +307,9 @@ def _statements(
         if spec.style == "io":
             instruction = IO_INSTRUCTIONS.get(instruction, instruction)
             on = gun if move.brush is None else move.brush != 0
-            if on != gun and spec.trigger is None:
+            # After a wait the gun switches at the stop point (a trigger would switch it early).
+            waited = i > 0 and moves[i - 1].wait_s > 0
+            if on != gun and (spec.trigger is None or waited):
                 if i > 0 and moves[i - 1].zone.upper() != "FINE":
                     raise RapidGenerateError(
                         f"move {i + 1}: the gun switches after a fly-by point (style io needs "
@@ -308,7 +318,8 @@ def _statements(
                 lines.append(f"SetDO {spec.gun_signal}, {int(on)};")
             gun = on
             following = moves[i + 1].brush if i + 1 < len(moves) else None
-            if spec.trigger is not None and following is not None and (following != 0) != gun:
+            switches = following is not None and (following != 0) != gun
+            if spec.trigger is not None and switches and move.wait_s == 0:
                 trigger = TRIGGER_OFF_NAME if gun else TRIGGER_ON_NAME
                 if instruction != "MoveL":
                     raise RapidGenerateError(
@@ -326,6 +337,8 @@ def _statements(
             lines.append(f"TriggL {points}, {speed}, {trigger}, {move.zone}, {tool_wobj}")
         else:
             lines.append(f"{instruction} {points}, {speed}, {move.zone}, {tool_wobj}")
+        if move.wait_s > 0:
+            lines.append(f"WaitTime {format_num(move.wait_s)};")
         body.append(lines)
     return body
 
@@ -509,6 +522,13 @@ def _validate(spec: ProgramSpec) -> None:
             raise RapidGenerateError(f"{where}: only PaintL/PaintC moves carry a brush")
         if (move.instruction in CIRCULAR_INSTRUCTIONS) != (move.via is not None):
             raise RapidGenerateError(f"{where}: a circle point belongs to MoveC/PaintC only")
+        if not (math.isfinite(move.wait_s) and move.wait_s >= 0):
+            raise RapidGenerateError(f"{where}: wait {move.wait_s} s must be >= 0")
+        if move.wait_s > 0 and move.zone.upper() != "FINE":
+            raise RapidGenerateError(
+                f"{where}: a wait after a fly-by point (zone {move.zone}) would be a corner "
+                "path failure; it needs a stop point (fine)"
+            )
         if any(c != int(c) for c in move.target.confdata):
             raise RapidGenerateError(f"{where}: confdata {move.target.confdata} must be integers")
 

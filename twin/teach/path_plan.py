@@ -7,13 +7,16 @@
 2. positions pre-filtered (centred moving average), orientations smoothed over
    :data:`ORIENTATION_WINDOW_S`, so the wrist does not wobble from one target to the next;
 3. straight segments and circular arcs within the tolerances, every brush switch (and every
-   taught point of a point-to-point recording) kept in place; dwell jitter dropped;
+   taught point of a point-to-point recording) kept in place; dwell jitter dropped, but where
+   the gun stood spraying a stop point with the time it stood (:mod:`twin.teach.standing_spray`);
 4. per segment its role (paint where its start sample's brush is on, else travel) and speed:
    the taught speed over most of its length (ramps absorbed), clustered into a few levels
    (:mod:`twin.teach.speed_levels`), one travel speed;
 5. per point its zone (:mod:`twin.teach.zone_fit`): ``fine`` where the gun stood.
 
-Point-to-point recordings keep every taught point, get no arcs and a fixed paint speed.
+Point-to-point recordings keep every taught point and get no arcs; each painted segment's
+taught speed is its length over the time between its two points (the replay of a recording
+moves the gun between the taught points at the operator's click timing).
 """
 
 import math
@@ -34,7 +37,8 @@ from twin.teach.reduction import (
     reduce_path,
     smooth_orientation,
 )
-from twin.teach.speed_levels import quantise_speeds, speed_levels
+from twin.teach.speed_levels import quantise_speeds, segment_speeds_mm_s, speed_levels
+from twin.teach.standing_spray import gun_stands
 from twin.teach.zone_fit import fit_zones
 
 FloatArray = NDArray[np.float64]
@@ -56,7 +60,7 @@ class PlanSettings:
         reduction: the user's tolerances and the segment cap.
         prefilter_window: samples of the position pre-filter (odd; 1 = none).
         point_to_point: every sample is a taught point (kept, no arcs, no smoothing).
-        paint_speed_mm_s: a fixed paint speed [mm/s], or None for the recorded timing.
+        paint_speed_mm_s: a fixed paint speed [mm/s], or None for the taught timing.
         travel_speed_mm_s: the one travel speed [mm/s].
         speed_quantum_mm_s: speeds are rounded to multiples of this [mm/s].
         max_speeds: most paint speed levels.
@@ -89,6 +93,8 @@ class PlannedPath:
         speed_mm_s: per segment its programmed speed [mm/s], shape (K-1,).
         paint: per segment whether it paints (its start sample's brush is on), shape (K-1,).
         zone: per kept point the zone of the move ending there, K names.
+        wait_s: per kept point how long the program waits there with the gun on [s] (0: it
+            goes on), shape (K,).
         pos_mm: the smoothed positions [mm] the targets take, shape (N, 3).
         quat: the smoothed orientations, shape (N, 4).
         noise_floor: the recording's jitter.
@@ -103,6 +109,7 @@ class PlannedPath:
     speed_mm_s: FloatArray
     paint: NDArray[np.bool_]
     zone: tuple[str, ...]
+    wait_s: FloatArray
     pos_mm: FloatArray
     quat: FloatArray
     noise_floor: NoiseFloor
@@ -130,13 +137,22 @@ def plan_path(
     config = ReductionConfig(
         max(user.tol_mm, floor.pos_mm), max(user.tol_deg, floor.ori_deg), user.max_segment_mm
     )
-    forced = brush_switches(brush)
+    switches = brush_switches(brush)
+    forced = switches.copy()
     pos, q = pos_mm, quat
     if settings.point_to_point:
         forced[:] = True
     else:
         pos, q = prefilter_moving_average(pos, q, settings.prefilter_window)
         q = smooth_orientation(q, _odd_window(t_s, ORIENTATION_WINDOW_S))
+    standing = _standing(t_s, pos)
+    # Taught points are where the operator clicked: the replay moves on between them.
+    stands = (
+        ()
+        if settings.point_to_point
+        else gun_stands(t_s, pos, brush, standing, forced, config.tol_mm)
+    )
+    forced[[stand.sample for stand in stands]] = True
     arcs = settings.arcs and not settings.point_to_point
     reduced = reduce_path(pos, q, t_s, config, forced, arcs=arcs)
     if not settings.point_to_point:
@@ -145,17 +161,20 @@ def plan_path(
     paint = brush[kept[:-1]] != 0
     lengths, d_in, d_out = _segment_geometry(pos, reduced)
     speed, error = _speeds(t_s, pos, brush, reduced, lengths, paint, settings)
-    standing = _standing(t_s, pos)
-    switch = forced[kept] & ~settings.point_to_point
-    stop = np.zeros(kept.size, dtype=bool)
+    wait_s = np.zeros(kept.size)
+    wait_s[np.searchsorted(kept, [stand.sample for stand in stands])] = [
+        stand.wait_s for stand in stands
+    ]
+    switch = switches[kept] & ~settings.point_to_point
+    stop = wait_s > 0
     stop[[0, -1]] = True
     if settings.point_to_point:
-        stop |= forced[kept] & brush_switches(brush)[kept]
+        stop |= switches[kept]
     else:
         stop |= standing[kept]
     zones = fit_zones(d_in, d_out, lengths, stop, switch & ~stop, config.tol_mm, settings.max_zone)
     return PlannedPath(
-        kept, via, speed, paint, zones, pos, q, floor, config.tol_mm, config.tol_deg, error
+        kept, via, speed, paint, zones, wait_s, pos, q, floor, config.tol_mm, config.tol_deg, error
     )
 
 
@@ -249,12 +268,17 @@ def _speeds(
         )[0]
     )
     speed = np.full(kept.size - 1, travel)
-    if settings.point_to_point or settings.paint_speed_mm_s is not None:
+    if settings.paint_speed_mm_s is not None:
         speed[paint] = settings.paint_speed_mm_s
         return speed, 0.0
-    taught = _taught_speeds_mm_s(t_s, pos, kept)
-    starts = np.concatenate(([True], (brush[kept[1:-1]] != brush[kept[:-2]]) | ~paint[:-1]))
-    stroke = np.where(paint, np.cumsum(starts & paint) - 1, -1)
+    if settings.point_to_point:
+        # Between taught points the gun moves at one speed: no ramps to absorb.
+        taught = segment_speeds_mm_s(pos, t_s, kept)
+        stroke = np.where(paint, np.arange(paint.size), -1)
+    else:
+        taught = _taught_speeds_mm_s(t_s, pos, kept)
+        starts = np.concatenate(([True], (brush[kept[1:-1]] != brush[kept[:-2]]) | ~paint[:-1]))
+        stroke = np.where(paint, np.cumsum(starts & paint) - 1, -1)
     levels = speed_levels(
         taught,
         lengths,
