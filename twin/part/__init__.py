@@ -1,0 +1,1 @@
+"""Parts to paint: the built-in parts as meshes and the automatic raster of any part."""
