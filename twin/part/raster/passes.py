@@ -22,7 +22,7 @@ from twin.part.raster.face_groups import FaceGroup
 from twin.part.raster.settings import RasterSettings
 from twin.part.raster.slicing import Slice, slice_group
 from twin.rotations import continuous_quaternion_signs, matrix_to_quat
-from twin.teach.reduction import ReductionConfig, reduce_pose_path
+from twin.teach.reduction import ReductionConfig, reduce_path
 
 # How far inside the group's edge its outermost cuts are taken [mm].
 EDGE_INSET_MM = 0.5
@@ -44,6 +44,8 @@ class RasterPass:
         pos_mm: TCP positions (K, 3) [mm].
         quat: TCP orientations (K, 4) (w, x, y, z), signs continuous.
         gun_on: whether the gun paints from point i to i + 1 (K - 1,).
+        via_mm: the circle point of the move from point i to i + 1 when it is an arc, NaN
+            when it is a line (K - 1, 3) [mm].
 
     """
 
@@ -52,6 +54,25 @@ class RasterPass:
     pos_mm: NDArray[np.float64]
     quat: NDArray[np.float64]
     gun_on: NDArray[np.bool_]
+    via_mm: NDArray[np.float64]
+
+    def reversed(self) -> "RasterPass":
+        """The same pass travelled the other way."""
+        return RasterPass(
+            self.group,
+            self.offset_mm,
+            self.pos_mm[::-1],
+            self.quat[::-1],
+            self.gun_on[::-1],
+            self.via_mm[::-1],
+        )
+
+    def length_mm(self, gun_on: bool) -> float:
+        """Length of the moves with the gun on (or off) [mm]; arcs as their two chords."""
+        via = np.where(np.isnan(self.via_mm), self.pos_mm[:-1], self.via_mm)
+        chords = np.linalg.norm(via - self.pos_mm[:-1], axis=1)
+        chords += np.linalg.norm(self.pos_mm[1:] - via, axis=1)
+        return float(chords[self.gun_on == gun_on].sum())
 
 
 def gun_quaternions(normals: NDArray[np.float64], across: NDArray[np.float64]) -> NDArray:
@@ -78,8 +99,8 @@ def _runs(covered: NDArray[np.bool_], t_mm: NDArray[np.float64]) -> list[tuple[i
 
 def _pass_from_slice(
     cut: Slice, shift: NDArray[np.float64], across: NDArray[np.float64], settings: RasterSettings
-) -> tuple[NDArray, NDArray, NDArray] | None:
-    """Gun positions, quaternions and gun-on flags of one slice, along +along."""
+) -> tuple[NDArray, NDArray, NDArray, NDArray] | None:
+    """Gun positions, quaternions, gun-on flags and arc points of one slice, along +along."""
     runs = _runs(cut.covered, cut.t_mm)
     if not runs:
         return None
@@ -116,8 +137,10 @@ def _pass_from_slice(
     if settings.overrun_mm == 0.0:  # no overrun: the runs' ends are the pass's ends
         index, path, on, forced = index[1:-1], path[1:-1], on[1:-1], forced[1:-1]
     along_mm = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))))
-    kept = reduce_pose_path(path, quat[index], along_mm, PATH_TOLERANCE, forced)
-    return path[kept], quat[index[kept]], on[kept[:-1]]
+    reduced = reduce_path(path, quat[index], along_mm, PATH_TOLERANCE, forced)
+    kept = reduced.kept
+    via = np.where(reduced.via[:, None] >= 0, path[np.maximum(reduced.via, 0)], np.nan)
+    return path[kept], quat[index[kept]], on[kept[:-1]], via
 
 
 def pass_frame(
@@ -167,8 +190,7 @@ def group_passes(
         )
         if built is None:
             continue
-        pos, quat, on = built
-        if len(passes) % 2:
-            pos, quat, on = pos[::-1], quat[::-1], on[::-1]
-        passes.append(RasterPass(group.name, s, pos, continuous_quaternion_signs(quat), on))
+        pos, quat, on, via = built
+        found = RasterPass(group.name, s, pos, continuous_quaternion_signs(quat), on, via)
+        passes.append(found.reversed() if len(passes) % 2 else found)
     return passes

@@ -10,7 +10,7 @@ The hand is ideal (no tremor, drift or tracker noise) and each move's speed ramp
 script is the baseline a taught recording is compared with.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import trimesh
@@ -57,13 +57,8 @@ class Raster:
         return stroke_script_toml(self.script, header, self.notes)
 
     def painted_mm(self) -> float:
-        """Length of the gun-on moves [mm]."""
-        return float(
-            sum(
-                np.linalg.norm(np.diff(p.pos_mm, axis=0), axis=1)[p.gun_on].sum()
-                for p in self.passes
-            )
-        )
+        """Length of the gun-on moves [mm] (arcs as their two chords)."""
+        return sum(p.length_mm(gun_on=True) for p in self.passes)
 
 
 def _select(groups: tuple[FaceGroup, ...], names: tuple[str, ...] | None) -> tuple[FaceGroup, ...]:
@@ -107,10 +102,28 @@ class _Builder:
             self.notes[len(self.segments)] = note
         self.segments.append(segment)
 
-    def line(self, to_mm: ArrayLike, quat: ArrayLike, trigger: bool, note: str | None = None):
-        self.add(
-            Segment("line", to_mm=_tuple(to_mm), quat=_tuple(quat), trigger=float(trigger)), note
-        )
+    def move(
+        self,
+        to_mm: ArrayLike,
+        quat: ArrayLike,
+        trigger: bool,
+        note: str | None = None,
+        via_mm: ArrayLike | None = None,
+    ) -> None:
+        """A line to ``to_mm`` (an arc through ``via_mm`` when given) turning to ``quat``."""
+        if via_mm is None or np.isnan(np.asarray(via_mm, float)).any():
+            segment = Segment(
+                "line", to_mm=_tuple(to_mm), quat=_tuple(quat), trigger=float(trigger)
+            )
+        else:
+            segment = Segment(
+                "arc",
+                via_mm=_tuple(via_mm),
+                to_mm=_tuple(to_mm),
+                quat=_tuple(quat),
+                trigger=float(trigger),
+            )
+        self.add(segment, note)
 
 
 def generate_raster(
@@ -140,9 +153,7 @@ def generate_raster(
     at = 0
     for _, passes in painted:
         for i, p in enumerate(passes):
-            passes[i] = RasterPass(
-                p.group, p.offset_mm, p.pos_mm, every[at : at + len(p.quat)], p.gun_on
-            )
+            passes[i] = replace(p, quat=every[at : at + len(p.quat)])
             at += len(p.quat)
     build = _Builder()
     for _ in range(settings.brush - 1):
@@ -168,13 +179,13 @@ def generate_raster(
                 settings.approach_mm,
             )
             for k, point in enumerate(route):
-                build.line(
+                build.move(
                     point,
                     head.quat[0] if k else quat,
                     False,
                     f"to face group {group.name}" if k == 0 else None,
                 )
-        build.line(head.pos_mm[0], head.quat[0], False, f"face group {group.name}: approach")
+        build.move(head.pos_mm[0], head.quat[0], False, f"face group {group.name}: approach")
         for number, p in enumerate(passes):
             if number:
                 _turn(build, passes[number - 1], p)
@@ -184,10 +195,10 @@ def generate_raster(
                     if k == 1
                     else None
                 )
-                build.line(p.pos_mm[k], p.quat[k], bool(p.gun_on[k - 1]), note)
+                build.move(p.pos_mm[k], p.quat[k], bool(p.gun_on[k - 1]), note, p.via_mm[k - 1])
         tail = passes[-1]
         retract = _approach(tail, -1, settings.approach_mm)
-        build.line(retract, tail.quat[-1], False, "retract")
+        build.move(retract, tail.quat[-1], False, "retract")
         previous = (group, retract, tail.quat[-1])
     build.add(Segment("dwell", duration_s=DWELL_S, press=("menu",)), "stop recording")
     script = StrokeScript(
@@ -221,15 +232,4 @@ def _turn(build: _Builder, done: RasterPass, following: RasterPass) -> None:
     """The half-circle turn (gun off) from the end of ``done`` to the start of ``following``."""
     outward = done.pos_mm[-1] - done.pos_mm[-2]
     via = turn_via(done.pos_mm[-1], following.pos_mm[0], outward)
-    if via is None:
-        build.line(following.pos_mm[0], following.quat[0], False, "turn")
-        return
-    build.add(
-        Segment(
-            "arc",
-            via_mm=_tuple(via),
-            to_mm=_tuple(following.pos_mm[0]),
-            quat=_tuple(following.quat[0]),
-        ),
-        "turn",
-    )
+    build.move(following.pos_mm[0], following.quat[0], False, "turn", via)
