@@ -28,7 +28,9 @@ from twin.teach.stroke_script import HandModel, Segment, StrokeScript
 RAMP_S = 0.01
 RATE_HZ = 250.0
 DWELL_S = 0.6
-IDEAL_HAND = HandModel(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.15)
+IDEAL_HAND = HandModel(
+    tremor_mm=0.0, tremor_deg=0.0, drift_mm=0.0, noise_mm=0.0, noise_deg=0.0, dropout_rate_hz=0.0
+)
 
 
 @dataclass(frozen=True, eq=False)
