@@ -139,7 +139,7 @@ def test_default_pitch_and_overrun_follow_the_brush():
     assert default_pitch_mm(table.get(1), 250.0) == 60.0
     assert default_pitch_mm(table.get(2), 200.0) == 80.0  # the footprint narrows nearer
     assert default_overrun_mm(table.get(2), 250.0) == 120.0  # 3 sigma
-    stripe = _stripe(table.get(2))
+    stripe = _stripe(table.get(2), "y")
     assert _ripple(stripe, 100.0) <= RIPPLE_LIMIT < _ripple(stripe, 110.0)
 
 

@@ -66,6 +66,13 @@ def add_parser(subparsers: Any) -> None:
         help="approach and retract along the normal, gun off [mm] (default 100)",
     )
     parser.add_argument(
+        "--roll-deg",
+        type=float,
+        default=0.0,
+        help="gun turned about its axis [deg] from TCP x along the pass (default 0; 180 points "
+        "TCP x against it, the same on every pass)",
+    )
+    parser.add_argument(
         "--groups",
         help="face groups to paint, e.g. +z or +z,+y (default: every group with painted faces)",
     )
@@ -116,16 +123,23 @@ def run(args: argparse.Namespace) -> int:
     brush = load_brush_table(args.brushes).get(args.brush)
     standoff = brush.standoff_mm if args.standoff_mm is None else args.standoff_mm
     settings = RasterSettings(
-        pitch_mm=default_pitch_mm(brush, standoff) if args.pitch_mm is None else args.pitch_mm,
+        pitch_mm=(
+            default_pitch_mm(brush, standoff, args.roll_deg)
+            if args.pitch_mm is None
+            else args.pitch_mm
+        ),
         standoff_mm=standoff,
         speed_mm_s=args.speed_mm_s,
         direction=tuple(parse_direction(args.direction).tolist()),  # type: ignore[arg-type]
         overrun_mm=(
-            default_overrun_mm(brush, standoff) if args.overrun_mm is None else args.overrun_mm
+            default_overrun_mm(brush, standoff, args.roll_deg)
+            if args.overrun_mm is None
+            else args.overrun_mm
         ),
         approach_mm=args.approach_mm,
         brush=args.brush,
         groups=None if args.groups is None else tuple(g.strip() for g in args.groups.split(",")),
+        roll_deg=args.roll_deg,
     )
     part = _part_mesh(args.part)
     raster = generate_raster(part.name, part.mesh, part.painted_faces, settings)
@@ -139,6 +153,7 @@ def run(args: argparse.Namespace) -> int:
         "direction": list(settings.direction),
         "overrun_mm": settings.overrun_mm,
         "approach_mm": settings.approach_mm,
+        "roll_deg": settings.roll_deg,
         "groups": [g.name for g in raster.groups],
         "passes": len(raster.passes),
         "segments": len(raster.script.segments),
@@ -151,7 +166,8 @@ def run(args: argparse.Namespace) -> int:
         f"Raster of {part.name} written by `twin part raster` (docs/raster.md).",
         f"Brush {brush.number} ({brush.name}), pitch {settings.pitch_mm:g} mm, standoff "
         f"{settings.standoff_mm:g} mm, TCP speed {settings.speed_mm_s:g} mm/s, direction "
-        f"({direction}), overrun {settings.overrun_mm:g} mm, approach {settings.approach_mm:g} mm.",
+        f"({direction}), overrun {settings.overrun_mm:g} mm, approach {settings.approach_mm:g} mm, "
+        f"roll {settings.roll_deg:g} deg.",
         f"Face groups {', '.join(summary['groups'])}: {len(raster.passes)} passes; mean film "
         f"estimate F/(v p) = {film_um:.1f} um.",
         f"Run: twin teach offline --tracker sim:{Path(args.output).name} -o REC.csv",

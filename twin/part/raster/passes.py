@@ -6,9 +6,10 @@ mean plane, ``across = normal x along`` the direction the passes are stacked in.
 the outermost lie on or just beyond the group's edges (at most half a pitch), where the cut is
 taken just inside the edge and the pass moved out to its plane. On each cut the gun sits
 ``standoff`` along the smooth normal, its z axis against it and its x axis along the cut
-(tangent, toward +along) on every pass, so the wrist keeps its roll from pass to pass. Samples
-with no face under them (a hole, a gap) switch the gun off; the pass runs on ``overrun`` past
-its first and last painted sample along the tangent, gun on. Passes alternate direction.
+(tangent, toward +along) on every pass, turned by the settings' roll about z, so the wrist
+keeps its roll from pass to pass. Samples with no face under them (a hole, a gap) switch the
+gun off; the pass runs on ``overrun`` past its first and last painted sample along the tangent,
+gun on. Passes alternate direction.
 """
 
 import math
@@ -75,13 +76,19 @@ class RasterPass:
         return float(chords[self.gun_on == gun_on].sum())
 
 
-def gun_quaternions(normals: NDArray[np.float64], across: NDArray[np.float64]) -> NDArray:
-    """TCP quaternions (N, 4): z against the normals, x along the cut ``across x normal``."""
+def gun_quaternions(
+    normals: NDArray[np.float64], across: NDArray[np.float64], roll_deg: float = 0.0
+) -> NDArray:
+    """TCP quaternions (N, 4): z against the normals, x along the cut ``across x normal``.
+
+    ``roll_deg`` turns the gun about its z axis from there (right hand about z).
+    """
     x = np.cross(across, normals)
     x /= np.linalg.norm(x, axis=1, keepdims=True)
     z = -normals
     y = np.cross(z, x)
-    return matrix_to_quat(np.stack((x, y, z), axis=-1))
+    c, s = math.cos(math.radians(roll_deg)), math.sin(math.radians(roll_deg))
+    return matrix_to_quat(np.stack((c * x + s * y, c * y - s * x, z), axis=-1))
 
 
 def _runs(covered: NDArray[np.bool_], t_mm: NDArray[np.float64]) -> list[tuple[int, int]]:
@@ -116,7 +123,7 @@ def _pass_from_slice(
             normals[gap] = blend / np.linalg.norm(blend, axis=1, keepdims=True)
     quat = np.zeros((len(pos), 4))
     used = np.concatenate([np.arange(a, b + 1) for a, b in runs])
-    quat[used] = gun_quaternions(normals[used], across)
+    quat[used] = gun_quaternions(normals[used], across, settings.roll_deg)
     first, last = runs[0][0], runs[-1][1]
     tangent_in = np.cross(across, normals[first])
     tangent_out = np.cross(across, normals[last])

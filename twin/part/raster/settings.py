@@ -62,6 +62,8 @@ class RasterSettings:
         approach_mm: length of the approach and retract moves along the normal, gun off.
         brush: the brush the script selects.
         groups: the face groups to paint (names like ``+z``; None: every group with paint).
+        roll_deg: the gun's turn about its axis from "TCP x along the pass" [deg] (the same
+            on every pass; 180: TCP x against the pass direction).
 
     """
 
@@ -73,6 +75,7 @@ class RasterSettings:
     approach_mm: float = DEFAULT_APPROACH_MM
     brush: int = DEFAULT_BRUSH
     groups: tuple[str, ...] | None = None
+    roll_deg: float = 0.0
 
     def __post_init__(self) -> None:
         _positive(self.pitch_mm, "--pitch-mm")
@@ -81,5 +84,7 @@ class RasterSettings:
         _positive(self.approach_mm, "--approach-mm")
         if not (math.isfinite(self.overrun_mm) and self.overrun_mm >= 0):
             raise InvalidInputError(f"--overrun-mm {self.overrun_mm:g}: must be a number >= 0")
+        if not math.isfinite(self.roll_deg):
+            raise InvalidInputError(f"--roll-deg {self.roll_deg}: must be a finite number")
         if abs(float(np.linalg.norm(self.direction)) - 1.0) > 1e-9:
             raise InvalidInputError(f"direction {self.direction}: must be a unit vector")
