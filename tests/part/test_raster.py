@@ -173,3 +173,12 @@ def test_an_unknown_face_group_lists_the_parts_groups():
     settings = RasterSettings(**{**SETTINGS.__dict__, "groups": ("-z",)})
     with pytest.raises(InvalidInputError, match=r"its groups: \+z, \+y, -y, \+x, -x"):
         _raster("box", settings)
+
+
+def test_without_overrun_the_passes_end_at_the_edges():
+    settings = RasterSettings(**{**SETTINGS.__dict__, "overrun_mm": 0.0, "direction": (0, 1, 0)})
+    raster = _raster("flat_panel", settings)
+    assert len(raster.passes) == 11  # 1000 mm across at a 100 mm pitch
+    for p in raster.passes:
+        assert sorted(p.pos_mm[[0, -1], 1].tolist()) == [0.0, 700.0]
+        assert p.gun_on.all()

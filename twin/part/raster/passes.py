@@ -143,6 +143,8 @@ def _pass_from_slice(
         on[at - 1] = False
     if settings.overrun_mm == 0.0:  # no overrun: the runs' ends are the pass's ends
         index, path, on, forced = index[1:-1], path[1:-1], on[1:-1], forced[1:-1]
+        if len(index) < 2:  # a single sample of the part under the plane: nothing to paint
+            return None
     along_mm = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))))
     reduced = reduce_path(path, quat[index], along_mm, PATH_TOLERANCE, forced)
     kept = reduced.kept
