@@ -1,6 +1,5 @@
 """``twin part raster``: the flat panel's raster played by the simulated operator and scored."""
 
-import argparse
 import json
 import subprocess
 import sys
@@ -9,17 +8,10 @@ from pathlib import Path
 import pytest
 
 from tests.part.test_raster import plate_with_window
-from twin.commands.part_raster import add_parser, run
-from twin.exceptions import InvalidInputError
 from twin.paint import load_brush_table
 from twin.teach.stroke_script import load_stroke_script
 
-
-def part_raster(*argv: str) -> int:
-    """Run ``twin part raster ARGV`` (the ``twin part`` group's parser for this subcommand)."""
-    parser = argparse.ArgumentParser(prog="twin part")
-    add_parser(parser.add_subparsers())
-    return run(parser.parse_args(["raster", *argv]))
+REPO = Path(__file__).resolve().parents[2]
 
 
 def twin(*argv: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -33,10 +25,13 @@ def twin(*argv: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
-def test_the_flat_panels_raster_covers_it_with_the_brushs_film(tmp_path, capsys):
-    strokes = tmp_path / "strokes.toml"
-    assert part_raster("flat_panel", "--brush", "2", "-o", str(strokes), "--json") == 0
-    summary = json.loads(capsys.readouterr().out)
+def test_the_flat_panels_raster_covers_it_with_the_brushs_film(tmp_path):
+    made = twin(
+        "part", "raster", "flat_panel", "--brush", "2", "-o", "s.toml", "--json", cwd=tmp_path
+    )
+    assert made.returncode == 0, made.stderr
+    summary = json.loads(made.stdout)
+    strokes = tmp_path / "s.toml"
     assert (summary["pitch_mm"], summary["standoff_mm"], summary["speed_mm_s"]) == (100, 250, 400)
     assert summary["passes"] == 8 and summary["groups"] == ["+z"]
     brush = load_brush_table().get(2)
@@ -54,12 +49,23 @@ def test_the_flat_panels_raster_covers_it_with_the_brushs_film(tmp_path, capsys)
     assert set(rows) == {"0", "2"}  # the script selected brush 2 from the recorder's brush 1
 
 
-def test_a_mesh_file_with_a_window_is_rastered_around_it(tmp_path, capsys):
-    mesh = tmp_path / "window.stl"
-    plate_with_window().export(mesh)
-    strokes = tmp_path / "window.toml"
-    assert part_raster(str(mesh), "--brush", "1", "--direction", "y", "-o", str(strokes)) == 0
-    out = capsys.readouterr().out
+def test_a_mesh_file_with_a_window_is_rastered_around_it(tmp_path):
+    plate_with_window().export(tmp_path / "window.stl")
+    made = twin(
+        "part",
+        "raster",
+        "window.stl",
+        "--brush",
+        "1",
+        "--direction",
+        "y",
+        "-o",
+        "w.toml",
+        cwd=tmp_path,
+    )
+    assert made.returncode == 0, made.stderr
+    out = made.stdout
+    strokes = tmp_path / "w.toml"
     assert "pitch_mm" in out and "60.000" in out  # brush 1's pitch, shown as a table
     script = load_stroke_script(strokes)
     assert script.name == "window raster"
@@ -67,24 +73,37 @@ def test_a_mesh_file_with_a_window_is_rastered_around_it(tmp_path, capsys):
     assert {round(s.to_mm[1] - 0.0, 3) for s in painted} >= {-75.0, 775.0}  # passes along y
 
 
-def _error(*argv: str) -> str:
-    with pytest.raises(InvalidInputError) as caught:
-        part_raster(*argv)
-    return str(caught.value)
+def test_a_part_folders_mask_leaves_its_faces_out(tmp_path):
+    folder = REPO / "assets" / "parts" / "car_door"
+    made = twin("part", "raster", str(folder), "-o", "door.toml", "--json", cwd=tmp_path)
+    assert made.returncode == 0, made.stderr
+    summary = json.loads(made.stdout)
+    assert summary["part"] == "car_door"
+    assert summary["groups"] == ["+z"]  # the hem and the flange (masked) face other ways
+    text = (tmp_path / "door.toml").read_text()
+    assert f"--part {folder}" in text  # the header's run line names the part
 
 
-def test_bad_arguments_are_refused_with_the_valid_choices(tmp_path):
-    out = str(tmp_path / "s.toml")
-    assert "--pitch-mm 0: must be a number > 0" in _error(
-        "flat_panel", "--pitch-mm", "0", "-o", out
+def _refused(tmp_path: Path, *argv: str) -> str:
+    done = twin("part", "raster", *argv, "-o", "s.toml", cwd=tmp_path)
+    assert done.returncode == 2, (done.stdout, done.stderr)
+    assert done.stderr.startswith("twin part: error: ")
+    assert not (tmp_path / "s.toml").exists()  # nothing written on bad input
+    return done.stderr
+
+
+def test_bad_arguments_exit_2_with_the_valid_choices(tmp_path):
+    assert "--pitch-mm 0: must be a number > 0" in _refused(
+        tmp_path, "flat_panel", "--pitch-mm", "0"
     )
-    assert "--pitch-mm -3: must be a number > 0" in _error(
-        "flat_panel", "--pitch-mm", "-3", "-o", out
+    assert "--pitch-mm -3: must be a number > 0" in _refused(
+        tmp_path, "flat_panel", "--pitch-mm=-3"
     )
-    parallel = _error("flat_panel", "--direction", "0,0,1", "-o", out)
+    parallel = _refused(tmp_path, "flat_panel", "--direction", "0,0,1")
     assert "main painting normal" in parallel and "x, y or DX,DY,DZ" in parallel
-    assert "known brushes: 1, 2, 3, 4" in _error("flat_panel", "--brush", "7", "-o", out)
-    assert "flat_panel, box, curved_panel, angle_bracket" in _error("no_such_part", "-o", out)
+    assert "--direction" in _refused(tmp_path, "flat_panel", "--direction", "z")
+    assert "known brushes: 1, 2, 3, 4" in _refused(tmp_path, "flat_panel", "--brush", "7")
+    assert "its groups: +z" in _refused(tmp_path, "flat_panel", "--groups", "+x")
+    assert "flat_panel, box, curved_panel, angle_bracket" in _refused(tmp_path, "no_such_part")
     (tmp_path / "junk.stl").write_text("not a mesh at all\n")
-    assert "junk.stl" in _error(str(tmp_path / "junk.stl"), "-o", out)
-    assert not Path(out).exists()  # nothing written on bad input
+    assert "junk.stl" in _refused(tmp_path, "junk.stl")

@@ -21,6 +21,7 @@ from typing import Any
 
 from twin.commands.output import EXIT_OK, add_json_flag, format_table, print_json
 from twin.commands.part_option import PART_HELP, PART_METAVAR, resolve_part
+from twin.commands.part_raster import add_parser as add_raster_parser
 from twin.commands.pose_option import POSE_EPILOG, add_pose_argument, parse_pose
 
 UNITS = ("mm", "m", "in")
@@ -68,6 +69,7 @@ def register(subparsers: Any) -> None:
     )
     add_json_flag(info)
     info.set_defaults(handler=run_info)
+    add_raster_parser(sub)
 
 
 def run_import(args: argparse.Namespace) -> int:

@@ -1,12 +1,12 @@
 """``twin part raster``: the automatic raster of a part, as a stroke script.
 
 ``twin part raster PART --pitch-mm P --standoff-mm S --speed-mm-s V [--direction x|y|DX,DY,DZ]
-[--brush N] -o STROKES.toml`` slices PART (a built-in name or a mesh file in mm) with planes P
-apart, puts the gun S from the surface against its normal, joins the passes boustrophedon and
-writes a stroke script the simulated operator plays (``twin teach offline --tracker
-sim:STROKES.toml``). The definitions are in docs/raster.md. Pitch, standoff and overrun default
-to brush N's (of the bundled table or ``--brushes``), the speed to 400 mm/s. Exit 0 when the
-script was written, 2 on bad input.
+[--brush N] -o STROKES.toml`` slices PART (a built-in name, a part folder or a mesh file in mm;
+a folder's paint mask leaves its faces out) with planes P apart, puts the gun S from the surface
+against its normal, joins the passes boustrophedon and writes a stroke script the simulated
+operator plays (``twin teach offline --tracker sim:STROKES.toml --part PART``). The definitions
+are in docs/raster.md. Pitch, standoff and overrun default to brush N's (of the bundled table or
+``--brushes``), the speed to 400 mm/s. Exit 0 when the script was written, 2 on bad input.
 """
 
 import argparse
@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from twin.commands.output import EXIT_OK, add_json_flag, format_table, output_file, print_json
+from twin.commands.part_option import PART_HELP, PART_METAVAR
 
 DEFAULT_SPEED_MM_S = 400.0
 DEFAULT_BRUSH = 2
@@ -32,7 +33,7 @@ def add_parser(subparsers: Any) -> None:
             "`twin teach offline --tracker sim:STROKES.toml` (docs/raster.md)."
         ),
     )
-    parser.add_argument("part", metavar="PART", help="a built-in part name or a mesh file (mm)")
+    parser.add_argument("part", metavar=PART_METAVAR, help=PART_HELP)
     parser.add_argument(
         "--pitch-mm", type=float, help="distance between passes [mm] (default: the brush's)"
     )
@@ -82,28 +83,19 @@ def add_parser(subparsers: Any) -> None:
 
 
 def _part_mesh(spec: str) -> Any:
-    """The part's mesh with its painted faces: a built-in name or a mesh file (mm)."""
+    """The part's mesh with its painted faces (a built-in part's from its patches)."""
     import numpy as np
-    import trimesh
 
-    from twin.exceptions import InvalidInputError
-    from twin.paint import WORKPIECES
+    from twin.commands.part_option import resolve_part
     from twin.part.builtin_mesh import PartMesh, builtin_mesh
 
-    if spec in WORKPIECES:
-        return builtin_mesh(spec)
-    path = Path(spec)
-    if not path.is_file():
-        raise InvalidInputError(
-            f"PART {spec!r}: neither a built-in part ({', '.join(WORKPIECES)}) nor a mesh file"
-        )
-    try:
-        mesh = trimesh.load(path, force="mesh")
-    except Exception as exc:  # trimesh raises many kinds for a file it cannot read
-        raise InvalidInputError(f"{path}: not a mesh trimesh can read ({exc})") from exc
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise InvalidInputError(f"{path}: no triangles in the mesh")
-    return PartMesh(path.stem, mesh, np.ones(len(mesh.faces), dtype=bool))
+    definition = resolve_part(spec, "part raster")
+    if definition.mesh is None:
+        return builtin_mesh(definition.name)
+    painted = definition.painted_faces
+    if painted is None:
+        painted = np.ones(len(definition.mesh.faces), dtype=bool)
+    return PartMesh(definition.name, definition.mesh, painted)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -170,7 +162,8 @@ def run(args: argparse.Namespace) -> int:
         f"roll {settings.roll_deg:g} deg.",
         f"Face groups {', '.join(summary['groups'])}: {len(raster.passes)} passes; mean film "
         f"estimate F/(v p) = {film_um:.1f} um.",
-        f"Run: twin teach offline --tracker sim:{Path(args.output).name} -o REC.csv",
+        f"Run: twin teach offline --tracker sim:{Path(args.output).name} --part {args.part} "
+        "-o REC.csv",
     )
     write_text_atomic(output_file(args.output, "-o"), raster.toml(header))
     if args.json:
