@@ -48,6 +48,8 @@ DFT_ZONES: tuple[tuple[float, float, str, float, float], ...] = (
 
 NOT_PAINTED_RGB = (210, 210, 210)
 """Cells that are part of the part but not to be painted (the DFT map and the snapshot)."""
+BACK_FACE_RGB = (105, 105, 105)
+"""The back (unpainted side) of a mesh part's face where a view of the DFT map shows it."""
 BRUSH_OFF_RGB = (150, 150, 150)
 """The gun off (brush 0)."""
 _TAB10_GREY = 7

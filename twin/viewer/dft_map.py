@@ -16,7 +16,9 @@ imported on first use.
 
 import itertools
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,9 +26,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from twin.files import write_bytes_atomic
-from twin.paint import SurfacePatch, Workpiece
+from twin.paint import MeshSurface, SurfacePatch, Workpiece
 from twin.paint.score import COVERAGE_FRACTION_OF_TARGET
 from twin.viewer.colormap import (
+    BACK_FACE_RGB,
     DFT_SCALE_MAX_FRACTION,
     NOT_PAINTED_RGB,
     TARGET_BAND_FRACTION,
@@ -34,6 +37,8 @@ from twin.viewer.colormap import (
     dft_colormap,
     dft_colors,
 )
+from twin.viewer.mesh_part_display import MeshPartDisplay, mesh_part_display
+from twin.viewer.mesh_views import MeshView, mesh_views
 from twin.viewer.png import encode_figure_png
 
 if TYPE_CHECKING:
@@ -44,6 +49,8 @@ DPI = 100
 MAP_W_IN = 7.0
 MAP_H_IN = 5.0
 MIN_SIDE_IN = 0.4
+MAP_MAX_VERTICES = 15_000
+"""Vertex budget of a mesh part's views (refined towards its cells, see mesh_part_display)."""
 TICK_SPACING_IN = 0.6
 LEFT_IN = 0.8
 COLUMN_GAP_IN = 0.8
@@ -201,14 +208,32 @@ def _tick_label(value: float) -> str:
     return f"{value:.0f}" if abs(value - round(value)) < 0.05 else f"{value:.1f}"
 
 
+def _label_axes(axes: "Axes", title: str, grid_axes: tuple[PatchAxis, PatchAxis]) -> None:
+    """Title, axis labels and ticks of a map's axes (a narrow side: its two edges only)."""
+    from matplotlib.ticker import MaxNLocator
+
+    first, second = grid_axes
+    axes.set_title(title, fontsize=LABEL_PT)
+    axes.set_xlabel(first.label, fontsize=LABEL_PT)
+    axes.set_ylabel(second.label, fontsize=LABEL_PT)
+    axes.tick_params(labelsize=TICK_PT)
+    width_in, height_in = axes.get_position().size * axes.figure.get_size_inches()
+    for axis, axis_mm, size_in in ((axes.xaxis, first, width_in), (axes.yaxis, second, height_in)):
+        if size_in >= 2 * TICK_SPACING_IN:
+            axis.set_major_locator(MaxNLocator(int(size_in / TICK_SPACING_IN)))
+        else:
+            edges = (axis_mm.start_mm, axis_mm.stop_mm)
+            axis.set_ticks(edges, labels=[_tick_label(e) for e in edges])
+    if width_in < 2 * TICK_SPACING_IN:
+        axes.tick_params(axis="x", labelrotation=90)
+
+
 def _draw_patch(
     axes: "Axes",
     patch: SurfacePatch,
     rgb: NDArray[np.uint8],
     grid_axes: tuple[PatchAxis, PatchAxis],
 ) -> None:
-    from matplotlib.ticker import MaxNLocator
-
     first, second = grid_axes
     axes.imshow(
         np.swapaxes(rgb.reshape(*patch.shape, 3), 0, 1),
@@ -217,21 +242,36 @@ def _draw_patch(
         interpolation="nearest",
         aspect="auto",
     )
-    axes.set_title(
-        patch.name if patch.painted else f"{patch.name} (not painted)", fontsize=LABEL_PT
+    title = patch.name if patch.painted else f"{patch.name} (not painted)"
+    _label_axes(axes, title, grid_axes)
+
+
+def _draw_view(
+    axes: "Axes",
+    view: MeshView,
+    display: MeshPartDisplay,
+    rgb: NDArray[np.uint8],
+    grid_axes: tuple[PatchAxis, PatchAxis],
+) -> None:
+    """A mesh part's triangles in one view, far ones first; the backs of faces dark grey."""
+    from matplotlib.collections import PolyCollection
+
+    corners = display.vertices_mm[display.triangles]
+    order = np.argsort(view.depth_mm(corners.mean(axis=1)), kind="stable")
+    facing = display.element_normals[display.triangle_element] @ view.toward > 0.0
+    colors = np.where(facing[:, None], rgb, np.array(BACK_FACE_RGB, np.uint8))[order]
+    axes.add_collection(
+        PolyCollection(
+            view.project(corners[order]),
+            facecolors=colors / 255.0,
+            edgecolors="none",
+            antialiaseds=False,
+        )
     )
-    axes.set_xlabel(first.label, fontsize=LABEL_PT)
-    axes.set_ylabel(second.label, fontsize=LABEL_PT)
-    axes.tick_params(labelsize=TICK_PT)
-    width_in, height_in = axes.get_position().size * axes.figure.get_size_inches()
-    for axis, axis_mm, size_in in ((axes.xaxis, first, width_in), (axes.yaxis, second, height_in)):
-        if size_in >= 2 * TICK_SPACING_IN:
-            axis.set_major_locator(MaxNLocator(int(size_in / TICK_SPACING_IN)))
-        else:  # a narrow side: its two edges only
-            edges = (axis_mm.start_mm, axis_mm.stop_mm)
-            axis.set_ticks(edges, labels=[_tick_label(e) for e in edges])
-    if width_in < 2 * TICK_SPACING_IN:
-        axes.tick_params(axis="x", labelrotation=90)
+    first, second = grid_axes
+    axes.set_xlim(first.start_mm, first.stop_mm)
+    axes.set_ylim(second.start_mm, second.stop_mm)
+    _label_axes(axes, view.title, grid_axes)
 
 
 def _draw_colour_bar(figure: "Figure", bar_axes: "Axes", target_um: float) -> None:
@@ -263,6 +303,39 @@ def _draw_colour_bar(figure: "Figure", bar_axes: "Axes", target_um: float) -> No
         )
 
 
+Panel = tuple[tuple[PatchAxis, PatchAxis], Callable[["Axes"], None]]
+"""The mm axes of one map axes and the function drawing into it."""
+
+
+def _patch_panels(workpiece: Workpiece, film_um: FloatArray, target_um: float) -> list[Panel]:
+    """One flat map per surface patch of an analytic part."""
+    colors = dft_colors(film_um, target_um)
+    colors[~workpiece.paint_mask] = NOT_PAINTED_RGB
+    panels: list[Panel] = []
+    for k, patch in enumerate(workpiece.patches):
+        rgb = colors[workpiece.patch_offsets[k] : workpiece.patch_offsets[k + 1]]
+        grid_axes = patch_axes(patch)
+        panels.append((grid_axes, partial(_draw_patch, patch=patch, rgb=rgb, grid_axes=grid_axes)))
+    return panels
+
+
+def _view_panels(
+    workpiece: Workpiece, mesh: MeshSurface, film_um: FloatArray, target_um: float
+) -> list[Panel]:
+    """The rendered views of a mesh part (:func:`twin.viewer.mesh_views.mesh_views`)."""
+    display = mesh_part_display(workpiece, mesh.cell_mm, MAP_MAX_VERTICES)
+    rgb = dft_colors(display.triangle_values(film_um), target_um)
+    rgb[~display.element_painted[display.triangle_element]] = NOT_PAINTED_RGB
+    panels: list[Panel] = []
+    for view in mesh_views(workpiece):
+        (x0, x1), (y0, y1) = view.extents_mm(display.vertices_mm)
+        x_label, y_label = view.labels
+        grid_axes = (PatchAxis(x_label, x0, x1), PatchAxis(y_label, y0, y1))
+        draw = partial(_draw_view, view=view, display=display, rgb=rgb, grid_axes=grid_axes)
+        panels.append((grid_axes, draw))
+    return panels
+
+
 def render_dft_figure(
     workpiece: Workpiece, dft_um: ArrayLike, target_um: float, *, subtitle: str | None = None
 ) -> "Figure":
@@ -285,10 +358,15 @@ def render_dft_figure(
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    colors = dft_colors(workpiece.cell_values(dft_um), target_um)
-    colors[~workpiece.paint_mask] = NOT_PAINTED_RGB
-    grid_axes = [patch_axes(p) for p in workpiece.patches]
-    layout = _layout(grid_axes, subtitle is not None)
+    film_um = workpiece.cell_values(dft_um)
+    dft_colors(0.0, target_um)  # validates the target
+    mesh = workpiece.mesh
+    panels = (
+        _patch_panels(workpiece, film_um, target_um)
+        if mesh is None
+        else _view_panels(workpiece, mesh, film_um, target_um)
+    )
+    layout = _layout([grid_axes for grid_axes, _ in panels], subtitle is not None)
     figure = Figure(figsize=layout.size_in, dpi=DPI, facecolor="white")
     FigureCanvasAgg(figure)
     left, top = layout.fraction(LEFT_IN, TOP_IN)
@@ -297,10 +375,8 @@ def render_dft_figure(
     if subtitle is not None:
         left, top = layout.fraction(LEFT_IN, TOP_IN + HEAD_IN)
         figure.text(left, top, subtitle, fontsize=SUBTITLE_PT, va="top")
-    for k, patch in enumerate(workpiece.patches):
-        cells = slice(workpiece.patch_offsets[k], workpiece.patch_offsets[k + 1])
-        axes = figure.add_axes(layout.rect(layout.patches_in[k]))
-        _draw_patch(axes, patch, colors[cells], grid_axes[k])
+    for box_in, (_, draw) in zip(layout.patches_in, panels, strict=True):
+        draw(figure.add_axes(layout.rect(box_in)))
     _draw_colour_bar(figure, figure.add_axes(layout.rect(layout.bar_in)), target_um)
     return figure
 

@@ -26,6 +26,7 @@ from twin.compare.events import brush_events
 from twin.paint import (
     BrushTable,
     Deposition,
+    MeshSurface,
     PaintScore,
     Workpiece,
     load_brush_table,
@@ -78,8 +79,23 @@ def tcp_speed_mm_s(t_s: FloatArray, pos_mm: FloatArray) -> FloatArray:
     return np.r_[speed[0], speed]
 
 
+def _mesh_standoff_mm(mesh: MeshSurface, pos_mm: FloatArray, axis: FloatArray) -> FloatArray:
+    """Distance [mm] along the spray axis to the first face it meets, either side (NaN: none)."""
+    face = mesh.rays.first_faces(pos_mm, axis)
+    hit = np.flatnonzero(face >= 0)
+    normal = mesh.face_normals[face[hit]]
+    corner = mesh.vertices_mm[mesh.faces[face[hit], 0]]
+    along = np.einsum("ij,ij->i", axis[hit], normal)
+    across = np.einsum("ij,ij->i", corner - pos_mm[hit], normal)
+    distance = np.full(pos_mm.shape[0], np.nan)
+    distance[hit] = np.divide(across, along, out=np.full(hit.size, np.nan), where=along != 0)
+    return distance
+
+
 def standoff_mm(workpiece: Workpiece, pos_mm: FloatArray, axis: FloatArray) -> FloatArray:
     """Distance [mm] along the spray axis from the TCP to the part's surface (NaN on a miss)."""
+    if workpiece.mesh is not None:
+        return _mesh_standoff_mm(workpiece.mesh, pos_mm, axis)
     best = np.full(pos_mm.shape[0], np.inf)
     for patch in workpiece.patches:
         hit, fi, fj = patch.ray_cell_coords(pos_mm, axis)

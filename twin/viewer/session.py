@@ -8,6 +8,7 @@ are logged in work-object coordinates):
     world/booth/<geom>           static geoms of the world body (floor, stand)
     world/wobj                   static Transform3D T_world_wobj
     world/wobj/part              static Mesh3D geometry; vertex_colors (DFT) on the timeline
+                                 (a mesh part: its own triangles, twin.viewer.mesh_part_display)
     world/wobj/tcp_path          LineStrips3D coloured by brush (also device_path)
     world/wobj/tcp               the gun: a point coloured by brush and an arrow along the spray
     plots/<name>                 Scalars, styled once (static) with SeriesLines
@@ -40,6 +41,7 @@ from twin.teach.recording_events import brush_switches
 from twin.units import m_to_mm
 from twin.viewer.colormap import NOT_PAINTED_RGB, brush_colors, dft_colors
 from twin.viewer.geometry import body_name, geom_visuals, xyzw
+from twin.viewer.mesh_part_display import MeshPartDisplay, mesh_part_display
 from twin.viewer.workpiece_mesh import DEFAULT_DISPLAY_CELL_MM, DisplayMesh, display_mesh
 
 FloatArray = NDArray[np.float64]
@@ -111,7 +113,7 @@ class SessionLog:
         self._rec.set_log_tick_enabled(False)
         self._stream = self._rec.binary_stream()
         self._closed = False
-        self._mesh: DisplayMesh | None = None
+        self._mesh: DisplayMesh | MeshPartDisplay | None = None
         self._target_um = 0.0
         self._robot_bodies: tuple[int, ...] = ()
         self._styled: set[str] = set()
@@ -217,15 +219,24 @@ class SessionLog:
         T_world_wobj: Pose,
         target_um: float,
         display_cell_mm: float = DEFAULT_DISPLAY_CELL_MM,
-    ) -> DisplayMesh:
+    ) -> DisplayMesh | MeshPartDisplay:
         """Log the work-object frame and the part's mesh geometry (static), unpainted at t = 0.
+
+        An analytic part is shown on blocks of about ``display_cell_mm``
+        (:func:`twin.viewer.workpiece_mesh.display_mesh`), a mesh part as its own triangles
+        refined to that size within the vertex budget
+        (:func:`twin.viewer.mesh_part_display.mesh_part_display`).
 
         Raises:
             InvalidInputError: ``target_um`` is not > 0 or ``display_cell_mm`` is not > 0.
 
         """
         dft_colors(0.0, target_um)  # validates the target before anything is logged
-        mesh = display_mesh(workpiece, display_cell_mm)
+        mesh = (
+            display_mesh(workpiece, display_cell_mm)
+            if workpiece.mesh is None
+            else mesh_part_display(workpiece, display_cell_mm)
+        )
         self._mesh, self._target_um = mesh, float(target_um)
         self._rec.log(
             WOBJ,
