@@ -10,6 +10,12 @@ the right shows :func:`twin.viewer.colormap.dft_colormap` from 0 to 1.5 x target
 film shows as the top colour: the bar's arrow), with the target band (±10 %) outlined and the
 coverage threshold (80 % of the target) marked (docs/architecture.md §9 and §5).
 
+A mesh part has no patches: it is drawn in the views of :func:`twin.viewer.mesh_views.mesh_views`
+(front along its painting normal, oblique), each axes its triangles
+(:func:`twin.viewer.mesh_part_display.mesh_part_display`, refined towards the cells within
+:data:`MAP_MAX_VERTICES`) projected to the view and drawn far ones first, each in the colour of
+the mean film of its cells; faces not to be painted light grey, the backs of faces dark grey.
+
 Matplotlib draws it on an Agg canvas (a ``Figure`` of its own: no pyplot, no global state),
 imported on first use.
 """
@@ -349,7 +355,8 @@ def render_dft_figure(
 
     Returns:
         The figure (an Agg canvas, ``DPI`` dots per inch, a whole number of pixels each way):
-        its axes are the patches' in patch order, then the colour bar's.
+        its axes are the patches' in patch order (a mesh part's: its front and oblique
+        views), then the colour bar's.
 
     Raises:
         InvalidInputError: wrong number of values, non-finite values or a bad target.

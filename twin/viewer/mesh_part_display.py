@@ -27,6 +27,7 @@ per call.
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -76,14 +77,23 @@ class MeshPartDisplay:
     element_painted: BoolArray
     decimated: bool
 
-    def _element_sums(self, cell_values: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """Area-weighted sums of the values and the areas per element (E,), (E,)."""
-        wp = self.workpiece
-        values = wp.cell_values(cell_values, "cell values", finite=False)
+    @cached_property
+    def element_areas_mm2(self) -> FloatArray:
+        """Area of the cells of each element (E,) [mm^2]."""
         count = self.element_corners.shape[0]
-        areas = wp.areas_mm2
-        sums = np.bincount(self.cell_element, weights=areas * values, minlength=count)
-        return sums, np.bincount(self.cell_element, weights=areas, minlength=count)
+        return np.bincount(self.cell_element, self.workpiece.areas_mm2, minlength=count)
+
+    @cached_property
+    def _vertex_weights(self) -> tuple[FloatArray, FloatArray]:
+        """Weights of the element corners (3E,) (an area; 0: left out) and their sums (V,)."""
+        corners = self.element_corners.ravel()
+        count = self.vertices_mm.shape[0]
+        areas = np.repeat(self.element_areas_mm2, 3)
+        painted = np.repeat(self.element_painted, 3)
+        painted_area = np.bincount(corners, np.where(painted, areas, 0.0), minlength=count)
+        keep = painted | (painted_area <= 0)[corners]  # a painted vertex: painted elements only
+        weights = np.where(keep, areas, 0.0)
+        return weights, np.bincount(corners, weights, minlength=count)
 
     def element_values(self, cell_values: ArrayLike) -> FloatArray:
         """Area-weighted mean of per-cell values (N,) per element (E,) (NaN: no area).
@@ -92,7 +102,10 @@ class MeshPartDisplay:
             InvalidInputError: not one value per cell.
 
         """
-        sums, areas = self._element_sums(cell_values)
+        wp = self.workpiece
+        values = wp.cell_values(cell_values, "cell values", finite=False)
+        areas = self.element_areas_mm2
+        sums = np.bincount(self.cell_element, wp.areas_mm2 * values, minlength=areas.size)
         return np.divide(sums, areas, out=np.full(areas.shape, np.nan), where=areas > 0)
 
     def triangle_values(self, cell_values: ArrayLike) -> FloatArray:
@@ -111,21 +124,11 @@ class MeshPartDisplay:
             InvalidInputError: not one value per cell.
 
         """
-        sums, areas = self._element_sums(cell_values)
+        weights, total = self._vertex_weights
+        means = np.where(weights > 0, np.repeat(self.element_values(cell_values), 3), 0.0)
         count = self.vertices_mm.shape[0]
-        corners = self.element_corners.ravel()
-        painted = np.repeat(self.element_painted, 3)
-        sums, areas = np.repeat(sums, 3), np.repeat(areas, 3)
-
-        def at_vertices(weights: FloatArray) -> FloatArray:
-            return np.bincount(corners, weights, minlength=count)
-
-        painted_area = at_vertices(np.where(painted, areas, 0.0))
-        use_painted = (painted_area > 0)[corners]
-        keep = painted | ~use_painted  # a painted vertex: its painted elements only
-        value_sum = at_vertices(np.where(keep, sums, 0.0))
-        area_sum = at_vertices(np.where(keep, areas, 0.0))
-        return np.divide(value_sum, area_sum, out=np.full(count, np.nan), where=area_sum > 0)
+        sums = np.bincount(self.element_corners.ravel(), weights * means, minlength=count)
+        return np.divide(sums, total, out=np.full(count, np.nan), where=total > 0)
 
 
 def _vertex_normals(
