@@ -44,10 +44,10 @@ needs_egl = pytest.mark.skipif(
 RENDER_SCRIPT = """
 import sys
 import numpy as np
-from twin.paint import load_workpiece
+from twin.paint import load_workpiece, mesh_workpiece
 from twin.pose import Pose
 from twin.viewer.snapshot import SnapshotCamera, render_snapshot
-wp = load_workpiece("flat_panel")
+{part}
 film = np.where(wp.centres_mm[:, 0] < 500.0, {target}, 1.5 * {target})
 common = dict(
     target_um={target}, q_rad=np.deg2rad([90, 0, 0, 0, 30, 0]), width_px={width},
@@ -94,11 +94,26 @@ def _close(region, rgb, rel=0.10, abs_=8.0):
     return bool(np.all(diff <= rel * np.asarray(rgb, float) + abs_))
 
 
+# The flat panel as a mesh of 20 x 14 grid squares (two triangles each), under the flat panel's
+# name (its booth): its film is drawn as the mesh's own triangles.
+MESH_PANEL = """
+corner = np.stack(np.meshgrid(np.linspace(0, 1000, 21), np.linspace(0, 700, 15), [0.0],
+                              indexing="ij"), axis=-1).reshape(-1, 3)
+i = np.arange(21 * 15).reshape(21, 15)
+a, b, c, d = i[:-1, :-1].ravel(), i[1:, :-1].ravel(), i[1:, 1:].ravel(), i[:-1, 1:].ravel()
+faces = np.concatenate((np.stack((a, b, c), 1), np.stack((a, c, d), 1)))
+wp = mesh_workpiece("flat_panel", corner, faces)
+"""
+
+
 @needs_egl
-def test_the_painted_tiles_show_the_colours_of_their_film(tmp_path):
+@pytest.mark.parametrize(
+    "part", ['wp = load_workpiece("flat_panel")', MESH_PANEL], ids=["tiles", "mesh"]
+)
+def test_the_painted_tiles_show_the_colours_of_their_film(tmp_path, part):
     png, aside_png = tmp_path / "snap.png", tmp_path / "aside.png"
     script = textwrap.dedent(RENDER_SCRIPT).format(
-        target=TARGET_UM, width=WIDTH_PX, height=HEIGHT_PX
+        part=part, target=TARGET_UM, width=WIDTH_PX, height=HEIGHT_PX
     )
     done = _run(["-c", script, str(png), str(aside_png)], "egl", tmp_path)
     assert done.returncode == 0, done.stderr

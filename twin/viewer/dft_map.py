@@ -13,7 +13,7 @@ coverage threshold (80 % of the target) marked (docs/architecture.md §9 and §5
 A mesh part has no patches: it is drawn in the views of :func:`twin.viewer.mesh_views.mesh_views`
 (front along its painting normal, oblique), each axes its triangles
 (:func:`twin.viewer.mesh_part_display.mesh_part_display`, refined towards the cells within
-:data:`MAP_MAX_VERTICES`) projected to the view and drawn far ones first, each in the colour of
+``PICTURE_MAX_VERTICES``) projected to the view and drawn far ones first, each in the colour of
 the mean film of its cells; faces not to be painted light grey, the backs of faces dark grey.
 
 Matplotlib draws it on an Agg canvas (a ``Figure`` of its own: no pyplot, no global state),
@@ -43,7 +43,11 @@ from twin.viewer.colormap import (
     dft_colormap,
     dft_colors,
 )
-from twin.viewer.mesh_part_display import MeshPartDisplay, mesh_part_display
+from twin.viewer.mesh_part_display import (
+    PICTURE_MAX_VERTICES,
+    MeshPartDisplay,
+    mesh_part_display,
+)
 from twin.viewer.mesh_views import MeshView, mesh_views
 from twin.viewer.png import encode_figure_png
 
@@ -55,8 +59,6 @@ DPI = 100
 MAP_W_IN = 7.0
 MAP_H_IN = 5.0
 MIN_SIDE_IN = 0.4
-MAP_MAX_VERTICES = 15_000
-"""Vertex budget of a mesh part's views (refined towards its cells, see mesh_part_display)."""
 TICK_SPACING_IN = 0.6
 LEFT_IN = 0.8
 COLUMN_GAP_IN = 0.8
@@ -329,7 +331,7 @@ def _view_panels(
     workpiece: Workpiece, mesh: MeshSurface, film_um: FloatArray, target_um: float
 ) -> list[Panel]:
     """The rendered views of a mesh part (:func:`twin.viewer.mesh_views.mesh_views`)."""
-    display = mesh_part_display(workpiece, mesh.cell_mm, MAP_MAX_VERTICES)
+    display = mesh_part_display(workpiece, mesh.cell_mm, PICTURE_MAX_VERTICES)
     rgb = dft_colors(display.triangle_values(film_um), target_um)
     rgb[~display.element_painted[display.triangle_element]] = NOT_PAINTED_RGB
     panels: list[Panel] = []

@@ -41,6 +41,8 @@ BoolArray = NDArray[np.bool_]
 
 MAX_DISPLAY_VERTICES = 50_000
 """Vertex budget of a mesh part's display mesh (refinement stops, decimation starts, here)."""
+PICTURE_MAX_VERTICES = 15_000
+"""Vertex budget of a mesh part in the pictures (``dft.png``'s views, the snapshot's film)."""
 GROWTH = 1.25
 """Factor by which the display size or the cluster cube grows until the budget is met."""
 _CORNER, _EDGE, _INTERIOR = 0, 1, 2

@@ -11,7 +11,8 @@ The scene of the part (``scene.xml``, ``scene_box.xml``, ``scene_curved.xml``) i
 is drawn as user geoms: the 2 mm paint cells averaged over tiles of about ``tile_mm`` (the
 blocks of :mod:`twin.viewer.workpiece_mesh`), each a thin box 1 mm above the surface in the
 colour scale of :mod:`twin.viewer.colormap` (cells not to be painted in the DFT map's grey); the
-TCP path as thin sticks coloured by brush (grey while the gun is off). The tiles are lit without
+TCP path as thin sticks coloured by brush (grey while the gun is off). A mesh part's film is its
+own triangles (:mod:`twin.viewer.mesh_part_display`), MuJoCo triangle geoms 1 mm off its faces. The tiles are lit without
 highlights: a face seen head-on shows the scale's colours within about 5 %, oblique faces
 darker.
 
@@ -38,6 +39,7 @@ from twin.pose import Pose
 from twin.rotations import quat_to_matrix
 from twin.units import deg_to_rad, m_to_mm, mm_to_m
 from twin.viewer.colormap import NOT_PAINTED_RGB, brush_colors, dft_colors
+from twin.viewer.mesh_part_display import PICTURE_MAX_VERTICES, mesh_part_display
 from twin.viewer.png import write_png
 from twin.viewer.workpiece_mesh import DEFAULT_DISPLAY_CELL_MM, _block_mean, display_mesh
 
@@ -242,6 +244,47 @@ def _film_tiles(
     return _Boxes.join(*tiles)
 
 
+@dataclass(frozen=True)
+class _Triangles:
+    """Triangles in one frame.
+
+    Attributes:
+        corners_mm: corners (K, 3, 3) [mm], counter-clockwise seen from the front.
+        rgb: colours (K, 3) uint8.
+
+    """
+
+    corners_mm: FloatArray
+    rgb: NDArray[np.uint8]
+
+    def moved(self, pose: Pose) -> "_Triangles":
+        """The triangles in frame a, for triangles given in frame b and ``pose`` = ``T_a_b``."""
+        return _Triangles(pose.apply(self.corners_mm.reshape(-1, 3)).reshape(-1, 3, 3), self.rgb)
+
+
+def _film(
+    workpiece: Workpiece, dft_um: FloatArray, target_um: float, tile_mm: float
+) -> tuple[list[_Boxes], _Triangles]:
+    """The film in the work object: tiles of an analytic part, or a mesh part's triangles.
+
+    A mesh part's film is its display mesh for pictures
+    (:func:`twin.viewer.mesh_part_display.mesh_part_display` at ``tile_mm`` within
+    :data:`twin.viewer.mesh_part_display.PICTURE_MAX_VERTICES`), each triangle in the colour of
+    the mean film of its cells, lifted :data:`TILE_LIFT_MM` off its face.
+    """
+    if workpiece.mesh is None:
+        return [_film_tiles(workpiece, dft_um, target_um, tile_mm)], _Triangles(
+            np.empty((0, 3, 3)), np.empty((0, 3), np.uint8)
+        )
+    display = mesh_part_display(workpiece, tile_mm, PICTURE_MAX_VERTICES)
+    shown = display.element_normals[display.triangle_element]
+    keep = np.flatnonzero(np.any(shown != 0.0, axis=1))  # faces of zero area have no normal
+    rgb = dft_colors(display.triangle_values(dft_um)[keep], target_um)
+    rgb[~display.element_painted[display.triangle_element[keep]]] = NOT_PAINTED_RGB
+    corners = display.vertices_mm[display.triangles[keep]] + TILE_LIFT_MM * shown[keep, None]
+    return [], _Triangles(corners, rgb)
+
+
 def _path_segments(points_mm: FloatArray, brush: NDArray[np.int64]) -> _Boxes:
     """Thin square sticks between successive path points, in the frame of the points.
 
@@ -370,6 +413,28 @@ def _add_boxes(mujoco: ModuleType, scene: Any, boxes: _Boxes) -> None:
         scene.ngeom += 1
 
 
+def _add_triangles(mujoco: ModuleType, scene: Any, triangles: _Triangles) -> None:
+    """Append triangles (world frame) to an updated MjvScene as user geoms without shadows.
+
+    MuJoCo draws a triangle geom with corners (0, 0, 0), (size[0], 0, 0), (0, size[1], 0) in
+    the geom's frame; a frame whose axes are the two edges (and the normal) puts them on ours.
+    """
+    kind = mujoco.mjtGeom.mjGEOM_TRIANGLE
+    rgba = _rgba(triangles.rgb)
+    corners_m = mm_to_m(triangles.corners_mm)
+    first = corners_m[:, 0]
+    edge1, edge2 = corners_m[:, 1] - first, corners_m[:, 2] - first
+    normal = _unit(np.cross(edge1, edge2))
+    mats = np.stack((edge1, edge2, normal), axis=-1).reshape(-1, 9)
+    size = np.array([1.0, 1.0, 0.0])
+    for k in range(len(first)):
+        geom = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(geom, kind, size, first[k], mats[k], rgba[k])
+        geom.specular = 0.0
+        geom.castshadow = 0
+        scene.ngeom += 1
+
+
 def render_snapshot_image(
     workpiece: Workpiece,
     dft_um: ArrayLike,
@@ -434,11 +499,18 @@ def render_snapshot_image(
         wobj or scene_wobj
     )
 
-    boxes_wobj = _film_tiles(workpiece, film, target_um, tile_mm)
+    boxes_wobj, triangles_wobj = _film(workpiece, film, target_um, tile_mm)
     if len(path_mm) > 1:
-        boxes_wobj = _Boxes.join(boxes_wobj, _path_segments(path_mm, path_brush))
-    boxes = boxes_wobj.moved(T_world_wobj)
-    framed = np.concatenate((_geom_corners_m(mujoco, model, data), mm_to_m(boxes.centres_mm)))
+        boxes_wobj.append(_path_segments(path_mm, path_brush))
+    boxes = _Boxes.join(*boxes_wobj).moved(T_world_wobj) if boxes_wobj else None
+    triangles = triangles_wobj.moved(T_world_wobj)
+    framed = np.concatenate(
+        (
+            _geom_corners_m(mujoco, model, data),
+            mm_to_m(boxes.centres_mm if boxes is not None else np.empty((0, 3))),
+            mm_to_m(triangles.corners_mm.reshape(-1, 3)),
+        )
+    )
     cam = _free_camera(
         mujoco,
         camera or SnapshotCamera(),
@@ -446,10 +518,13 @@ def render_snapshot_image(
         float(model.vis.global_.fovy),
         width_px / height_px,
     )
-    renderer = _renderer(mujoco, model, height_px, width_px, model.ngeom + len(boxes.centres_mm))
+    user_geoms = (len(boxes.centres_mm) if boxes is not None else 0) + len(triangles.rgb)
+    renderer = _renderer(mujoco, model, height_px, width_px, model.ngeom + user_geoms)
     with renderer:
         renderer.update_scene(data, cam)
-        _add_boxes(mujoco, renderer.scene, boxes)
+        if boxes is not None:
+            _add_boxes(mujoco, renderer.scene, boxes)
+        _add_triangles(mujoco, renderer.scene, triangles)
         return renderer.render()
 
 
