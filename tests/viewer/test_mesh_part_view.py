@@ -265,6 +265,12 @@ def test_the_views_follow_the_painting_normal_and_show_the_backs_of_faces_dark()
     assert painting_normal(mesh_workpiece("flat", vertices, faces)).tolist() == [0.0, 0.0, 1.0]
     flipped = mesh_workpiece("flipped", vertices, faces[:, ::-1])
     assert painting_normal(flipped).tolist() == [0.0, 0.0, -1.0]
+    for tilt_deg, along_z in ((4.0, True), (6.0, False)):  # snapped to the axis within 5 deg
+        c, s = np.cos(np.radians(tilt_deg)), np.sin(np.radians(tilt_deg))
+        tilted = mesh_workpiece(
+            "tilted", vertices @ np.array([[1, 0, 0], [0, c, s], [0, -s, c]]), faces
+        )
+        assert (painting_normal(tilted).tolist() == [0.0, 0.0, 1.0]) == along_z, tilt_deg
     cube = mesh_workpiece("cube", *cube_mesh())
     assert painting_normal(cube).tolist() == [1.0, 0.0, 0.0]  # normals cancel: the first axis
     # a floor with a wall at x = 1000 facing it (-x): the oblique view, from +x, sees its back

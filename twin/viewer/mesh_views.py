@@ -5,8 +5,9 @@
 * **front**, along the part's main painting normal: the area-weighted mean normal of the faces
   to be painted when it is at least :data:`MIN_MEAN_NORMAL` long (an open shell: a panel, a door
   skin); otherwise (a closed or folded part, whose normals cancel) the work-object axis
-  (+x, +y, +z, -x, -y, -z, the first of equals) that the most painted area faces. A direction
-  within :data:`AXIS_SNAP` of a work-object axis is that axis.
+  (+x, +y, +z, -x, -y, -z, the first of equals) that the most painted area faces. A normal
+  within :data:`VIEW_SNAP_DEG` of a work-object axis is taken as that axis (a door skin a
+  fraction of a degree off +z is seen along +z, its axes numbered in x and y).
 * **oblique**: the front view turned :data:`OBLIQUE_AZIMUTH_DEG` to the right and
   :data:`OBLIQUE_ELEVATION_DEG` up, so that relief and side walls show.
 
@@ -32,7 +33,9 @@ FloatArray = NDArray[np.float64]
 MIN_MEAN_NORMAL = 0.3
 """Shortest mean normal (of unit normals, area-weighted) taken as the main painting normal."""
 AXIS_SNAP = 1e-6
-"""A unit direction this close to a work-object axis is that axis."""
+"""A unit direction this close to a work-object axis is that axis (labels, exact screen axes)."""
+VIEW_SNAP_DEG = 5.0
+"""A painting normal within this angle of a work-object axis is that axis."""
 OBLIQUE_AZIMUTH_DEG = 35.0
 OBLIQUE_ELEVATION_DEG = 30.0
 MIN_UP_ANGLE_DEG = 30.0
@@ -149,8 +152,10 @@ def painting_normal(workpiece: Workpiece) -> FloatArray:
     mean = weights @ mesh.face_normals / weights.sum()
     if np.linalg.norm(mean) >= MIN_MEAN_NORMAL:
         direction = _unit(mean)
-        k = _axis_index(direction)
-        return _AXES[k].copy() if k is not None else direction
+        nearest = int(np.argmax(_AXES @ direction))
+        if _AXES[nearest] @ direction >= math.cos(math.radians(VIEW_SNAP_DEG)):
+            return _AXES[nearest].copy()
+        return direction
     facing = weights @ np.clip(mesh.face_normals @ _AXES.T, 0.0, None)
     return _AXES[int(np.argmax(facing))].copy()
 

@@ -12,9 +12,9 @@ is drawn as user geoms: the 2 mm paint cells averaged over tiles of about ``tile
 blocks of :mod:`twin.viewer.workpiece_mesh`), each a thin box 1 mm above the surface in the
 colour scale of :mod:`twin.viewer.colormap` (cells not to be painted in the DFT map's grey); the
 TCP path as thin sticks coloured by brush (grey while the gun is off). A mesh part's film is its
-own triangles (:mod:`twin.viewer.mesh_part_display`), MuJoCo triangle geoms 1 mm off its faces. The tiles are lit without
-highlights: a face seen head-on shows the scale's colours within about 5 %, oblique faces
-darker.
+own triangles (:mod:`twin.viewer.mesh_part_display`), MuJoCo triangle geoms 1 mm off its faces.
+The film is lit without highlights: a face seen head-on shows the scale's colours within about
+5 %, oblique faces darker.
 
 Rendering needs an OpenGL backend: MuJoCo picks it from ``MUJOCO_GL`` when it is first
 imported, so :func:`prefer_offscreen_gl` (``MUJOCO_GL=egl`` unless set) must run before any
