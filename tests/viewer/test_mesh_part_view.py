@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from tests.compare.conftest import STANDOFF_MM, raster_recording
+from tests.paint.meshes import merge, rectangle, sheet
 from tests.viewer.conftest import TARGET_UM, timed_values
 from tests.viewer.test_png import read_png_rgb
 from twin.exceptions import InvalidInputError
-from twin.paint import mesh_workpiece
+from twin.paint import deposit_recording, load_brush_table, mesh_workpiece
 from twin.viewer import (
     PART,
     SessionLog,
@@ -26,29 +27,9 @@ from twin.viewer.rrd import read_rrd_summary
 SLOPE_UM_PER_MM = 0.03
 
 
-def sheet(points_mm):
-    """Triangles over a grid of points (n1, n2, 3): normal (d/di x d/dj), two per grid square."""
-    points = np.asarray(points_mm, float)
-    n1, n2 = points.shape[:2]
-    index = np.arange(n1 * n2).reshape(n1, n2)
-    a, b = index[:-1, :-1].ravel(), index[1:, :-1].ravel()
-    c, d = index[1:, 1:].ravel(), index[:-1, 1:].ravel()
-    return points.reshape(-1, 3), np.concatenate((np.stack((a, b, c), 1), np.stack((a, c, d), 1)))
-
-
 def panel_mesh(n1, n2, length_mm=1000.0, width_mm=700.0):
     """The flat panel (x 0..1000, y 0..700, z = 0, facing +z) as n1 x n2 grid squares."""
-    s, t = np.meshgrid(np.linspace(0, length_mm, n1 + 1), np.linspace(0, width_mm, n2 + 1))
-    return sheet(np.stack((s.T, t.T, np.zeros_like(s.T)), axis=-1))
-
-
-def merge(*meshes):
-    """One mesh (vertices, faces) from several."""
-    offsets = np.cumsum([0] + [v.shape[0] for v, _ in meshes[:-1]])
-    return (
-        np.concatenate([v for v, _ in meshes]),
-        np.concatenate([f + k for (_, f), k in zip(meshes, offsets, strict=True)]),
-    )
+    return rectangle((0.0, 0.0, 0.0), (length_mm, 0.0, 0.0), (0.0, width_mm, 0.0), n1, n2)
 
 
 def cube_mesh(size_mm=200.0):
@@ -153,6 +134,12 @@ def test_bad_display_arguments_are_refused(meshed_panel):
 
 
 # ----------------------------------------------------------------------------- session log
+def rgba_u32(rgb):
+    """Opaque colours (..., 3) uint8 as rerun stores them: one 0xRRGGBBAA number each."""
+    channels = np.asarray(rgb).astype(np.uint64)
+    return (channels[..., 0] << 24) | (channels[..., 1] << 16) | (channels[..., 2] << 8) | 255
+
+
 def test_log_dft_colours_the_mesh_vertices_at_each_time(tmp_path, meshed_panel):
     path = tmp_path / "mesh.rrd"
     films = [ramp(meshed_panel) * k for k in (0.5, 1.0, 1.5)]
@@ -168,8 +155,7 @@ def test_log_dft_colours_the_mesh_vertices_at_each_time(tmp_path, meshed_panel):
     expected = [np.zeros(meshed_panel.cell_count), *films]
     for row, film in zip(colors, expected, strict=True):
         rgb = dft_colors(display.vertex_values(film), TARGET_UM)
-        packed = (rgb[:, 0].astype(np.uint64) << 24) | (rgb[:, 1].astype(np.uint64) << 16)
-        packed |= (rgb[:, 2].astype(np.uint64) << 8) | 255
+        packed = rgba_u32(rgb)
         assert np.array_equal(row.astype(np.uint64), packed)
 
 
@@ -185,8 +171,14 @@ def test_a_mesh_replay_logs_the_mesh_with_vertex_colours_at_the_keyframes(tmp_pa
     assert "Mesh3D:vertex_colors" in part.timed and "Mesh3D:vertex_colors" not in part.static
     assert result.keyframes >= 3
     assert part.timed_rows == result.keyframes + 1
-    _, positions = timed_values(path, "/" + PART, "Mesh3D:vertex_colors")
-    assert positions.shape[0] == result.keyframes + 1
+    _, colors = timed_values(path, "/" + PART, "Mesh3D:vertex_colors")
+    assert colors.shape[0] == result.keyframes + 1
+    bare = rgba_u32(dft_colors(0.0, TARGET_UM))
+    coloured = np.count_nonzero(colors.astype(np.uint64) != bare, axis=1)
+    assert coloured[0] == 0 and coloured[-1] > 0.05 * colors.shape[1]
+    assert np.all(np.diff(coloured) >= 0) and len(set(coloured.tolist())) >= 3  # paint builds up
+    reference = deposit_recording(recording, workpiece, load_brush_table()).score(TARGET_UM)
+    assert result.score.dft_mean_um == pytest.approx(reference.dft_mean_um, rel=1e-2)
     _, standoff = timed_values(path, "/plots/standoff_mm", "Scalars:scalars")
     assert np.allclose(standoff, STANDOFF_MM, atol=1e-3)  # ray cast onto the mesh
 
@@ -245,6 +237,23 @@ def test_a_painted_stripe_shows_where_it_was_painted_in_every_view(stripe_pictur
         for y in (100.0, 350.0, 600.0):
             for x, expected in ((400.0, painted), (150.0, bare), (800.0, bare)):
                 assert pixel(image, axes, view.project([x, y, 0.0])) == expected, (view.title, x)
+
+
+def test_a_stroke_painted_by_the_deposition_shows_under_its_path_in_every_view(meshed_panel):
+    recording = raster_recording(rows=1)  # one stroke along x 300..700 mm at y = 250 mm
+    film = deposit_recording(recording, meshed_panel, load_brush_table()).dft_um
+    figure = render_dft_figure(meshed_panel, film, TARGET_UM)
+    image = read_png_rgb(encode_figure_png(figure))
+    centres = meshed_panel.centres_mm
+    bare = dft_colors(0.0, TARGET_UM).tolist()
+    for axes, view in zip(figure.axes[:2], mesh_views(meshed_panel), strict=True):
+        for x in (400.0, 500.0, 600.0):  # under the stroke: the film there, within 10 %
+            near = film[np.argmin(np.hypot(centres[:, 0] - x, centres[:, 1] - 250.0))]
+            assert near > 0.5 * TARGET_UM
+            shades = dft_colors(np.linspace(0.9, 1.1, 81) * near, TARGET_UM).tolist()
+            assert pixel(image, axes, view.project([x, 250.0, 0.0])) in shades, (view.title, x)
+        for x, y in ((500.0, 600.0), (80.0, 250.0), (920.0, 250.0)):  # far from it: bare
+            assert pixel(image, axes, view.project([x, y, 0.0])) == bare, (view.title, x, y)
 
 
 def test_faces_not_to_be_painted_are_grey():
