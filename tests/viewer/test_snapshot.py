@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -96,13 +97,10 @@ def _close(region, rgb, rel=0.10, abs_=8.0):
 
 # The flat panel as a mesh of 20 x 14 grid squares (two triangles each), under the flat panel's
 # name (its booth): its film is drawn as the mesh's own triangles.
-MESH_PANEL = """
-corner = np.stack(np.meshgrid(np.linspace(0, 1000, 21), np.linspace(0, 700, 15), [0.0],
-                              indexing="ij"), axis=-1).reshape(-1, 3)
-i = np.arange(21 * 15).reshape(21, 15)
-a, b, c, d = i[:-1, :-1].ravel(), i[1:, :-1].ravel(), i[1:, 1:].ravel(), i[:-1, 1:].ravel()
-faces = np.concatenate((np.stack((a, b, c), 1), np.stack((a, c, d), 1)))
-wp = mesh_workpiece("flat_panel", corner, faces)
+MESH_PANEL = f"""
+sys.path.insert(0, {str(Path(__file__).resolve().parents[2])!r})
+from tests.paint.meshes import rectangle
+wp = mesh_workpiece("flat_panel", *rectangle((0, 0, 0), (1000, 0, 0), (0, 700, 0), 20, 14))
 """
 
 
