@@ -7,8 +7,11 @@ import pytest
 from tests.part.part_meshes import grid_sheet, write_mesh
 from tests.teach.conftest import script_text
 from tests.teach.test_teach_cli import ONLINE_FOLLOW
+from tests.viewer.test_png import read_png_rgb
 from twin.pose import Pose
 from twin.teach import read_recording
+from twin.viewer import PART
+from twin.viewer.rrd import read_rrd_summary
 
 GOLDEN = "tests/golden/offline_flat_panel/recording.csv"
 PART_WOBJ = Pose((1100.0, 400.0, 350.0), (0.5, 0.5, -0.5, -0.5))
@@ -101,17 +104,22 @@ def test_a_program_scored_with_a_seed_runs_in_its_part_s_booth(run_twin, request
     assert score["workpiece"] == "box" and score["coverage_pct"] > 10.0 and score["seed"] == 3
 
 
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ("view", GOLDEN, "-o", "x.rrd"),
-        ("rehearse", "offline_flat_panel", "--headless", "--out", "out"),
-    ],
-)
-def test_a_mesh_part_is_refused_where_the_viewer_would_draw_it(run_twin, tmp_path, request, argv):
+def test_a_mesh_part_is_viewed_and_rehearsed(run_twin, tmp_path, request):
     folder = _panel_folder(run_twin, tmp_path)
-    argv = tuple(str(request.config.rootpath / a) if a == GOLDEN else a for a in argv)
-    result = run_twin(*argv, "--part", folder)
-    assert result.returncode == 2, result.stderr
-    assert "--part panel: a mesh part;" in result.stderr and "built-in parts only" in result.stderr
-    assert not (tmp_path / "x.rrd").exists() and not (tmp_path / "out").exists()
+    golden = str(request.config.rootpath / GOLDEN)
+    view = ("view", golden, "--part", folder, "-o", "x.rrd", "--png", "dft.png", "--json")
+    result = run_twin(*view)
+    assert result.returncode == 0, result.stderr
+    facts = json.loads(result.stdout)
+    assert facts["score"]["workpiece"] == "panel" and facts["score"]["coverage_pct"] > 10.0
+    part = read_rrd_summary(tmp_path / "x.rrd").entities["/" + PART]
+    assert {"Mesh3D:vertex_positions", "Mesh3D:triangle_indices"} <= part.static
+    assert "Mesh3D:vertex_colors" in part.timed and part.timed_rows == facts["keyframes"] + 1
+    assert read_png_rgb((tmp_path / "dft.png").read_bytes()).shape[1] > 900
+    rehearse = ("rehearse", "offline_flat_panel", "--part", folder, "--headless", "--out", "out")
+    result = run_twin(*rehearse, "--json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["score"]["workpiece"] == "panel"
+    part = read_rrd_summary(tmp_path / "out" / "session.rrd").entities["/" + PART]
+    assert "Mesh3D:vertex_colors" in part.timed
+    assert read_png_rgb((tmp_path / "out" / "dft.png").read_bytes()).shape[1] > 900

@@ -30,25 +30,6 @@ def add_part_argument(
     )
 
 
-def refuse_mesh_drawing(part: "PartDefinition", what: str) -> None:
-    """Refuse a mesh part where ``what`` (the session log, dft.png, a snapshot) is drawn.
-
-    The viewer draws a part patch by patch (docs/architecture.md §5, "Part folders"): a mesh
-    part has no patches.
-
-    Raises:
-        InvalidInputError: ``part`` is a mesh part.
-
-    """
-    from twin.exceptions import InvalidInputError
-
-    if part.mesh is not None:
-        raise InvalidInputError(
-            f"--part {part.name}: a mesh part; {what} draw the built-in parts only (score it "
-            "with twin score)"
-        )
-
-
 def resolve_part(spec: str, command: str) -> "PartDefinition":
     """The definition of ``--part spec``; its warnings go to stderr as ``twin COMMAND: ...``.
 

@@ -27,7 +27,7 @@ from twin.commands.output import (
     output_folder,
     print_json,
 )
-from twin.commands.part_option import add_part_argument, refuse_mesh_drawing, resolve_part
+from twin.commands.part_option import add_part_argument, resolve_part
 
 
 def register(subparsers: Any) -> None:
@@ -115,8 +115,7 @@ def run_rehearse(args: argparse.Namespace) -> int:
     from twin.result_folder import writable_manifest
 
     if args.part is not None:
-        part = resolve_part(args.part, "rehearse")  # a bad part is refused before the run
-        refuse_mesh_drawing(part, "a rehearsal's session.rrd and dft.png")
+        resolve_part(args.part, "rehearse")  # a bad part is refused before the run
     name, rehearse, _ = load_scenario(args.scenario)
     out = output_folder(args.out or Path("out") / name, "--out")
     writable_manifest(out)  # a folder the twin may not write is refused before the run

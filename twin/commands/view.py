@@ -31,7 +31,7 @@ from twin.commands.output import (
     print_json,
     refuse_overwriting_inputs,
 )
-from twin.commands.part_option import add_part_argument, refuse_mesh_drawing, resolve_part
+from twin.commands.part_option import add_part_argument, resolve_part
 
 if TYPE_CHECKING:
     from twin.part import PartDefinition
@@ -174,7 +174,6 @@ def _build(args: argparse.Namespace, recording_path: Path, out: Path) -> int:
         refuse_overwriting_inputs(path, option, {"recording": recording_path})
     recording = read_recording(recording_path)
     part = resolve_part(args.part, "view")
-    refuse_mesh_drawing(part, "the session log, --png and --snapshot")
     output_file(out, "--out")
     for option, path in (("--png", args.png), ("--snapshot", args.snapshot)):
         if path:
