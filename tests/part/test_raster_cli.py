@@ -49,6 +49,18 @@ def test_the_flat_panels_raster_covers_it_with_the_brushs_film(tmp_path):
     assert set(rows) == {"0", "2"}  # the script selected brush 2 from the recorder's brush 1
 
 
+@pytest.mark.parametrize(("part", "target_um"), [("curved_panel", 30.0), ("car_door", 40.0)])
+def test_the_default_speed_lays_the_parts_target_film(tmp_path, part, target_um):
+    spec = str(REPO / "assets" / "parts" / part) if part == "car_door" else part
+    made = twin("part", "raster", spec, "-o", "s.toml", "--json", cwd=tmp_path)
+    assert made.returncode == 0, made.stderr
+    summary = json.loads(made.stdout)
+    brush = load_brush_table().get(summary["brush"])
+    speed = 1000.0 * brush.deposit_rate_mm3_s / (summary["pitch_mm"] * target_um)
+    assert summary["speed_mm_s"] == pytest.approx(speed, abs=0.05)
+    assert summary["dft_estimate_um"] == pytest.approx(target_um, rel=1e-3)
+
+
 def test_a_mesh_file_with_a_window_is_rastered_around_it(tmp_path):
     plate_with_window().export(tmp_path / "window.stl")
     made = twin(

@@ -6,7 +6,8 @@ a folder's paint mask leaves its faces out) with planes P apart, puts the gun S 
 against its normal, joins the passes boustrophedon and writes a stroke script the simulated
 operator plays (``twin teach offline --tracker sim:STROKES.toml --part PART``). The definitions
 are in docs/raster.md. Pitch, standoff and overrun default to brush N's (of the bundled table or
-``--brushes``), the speed to 400 mm/s. Exit 0 when the script was written, 2 on bad input.
+``--brushes``), the speed to the one that lays the part's target film, F / (p NDFT) (400 mm/s
+on the flat panel). Exit 0 when the script was written, 2 on bad input.
 """
 
 import argparse
@@ -16,7 +17,6 @@ from typing import Any
 from twin.commands.output import EXIT_OK, add_json_flag, format_table, output_file, print_json
 from twin.commands.part_option import PART_HELP, PART_METAVAR
 
-DEFAULT_SPEED_MM_S = 400.0
 DEFAULT_BRUSH = 2
 
 
@@ -43,8 +43,8 @@ def add_parser(subparsers: Any) -> None:
     parser.add_argument(
         "--speed-mm-s",
         type=float,
-        default=DEFAULT_SPEED_MM_S,
-        help=f"TCP speed along the passes [mm/s] (default {DEFAULT_SPEED_MM_S:g})",
+        help="TCP speed along the passes [mm/s] (default: the speed that lays the part's "
+        "target film, F / (pitch x NDFT))",
     )
     parser.add_argument(
         "--direction",
@@ -82,14 +82,12 @@ def add_parser(subparsers: Any) -> None:
     parser.set_defaults(handler=run)
 
 
-def _part_mesh(spec: str) -> Any:
+def _part_mesh(definition: Any) -> Any:
     """The part's mesh with its painted faces (a built-in part's from its patches)."""
     import numpy as np
 
-    from twin.commands.part_option import resolve_part
     from twin.part.builtin_mesh import PartMesh, builtin_mesh
 
-    definition = resolve_part(spec, "part raster")
     if definition.mesh is None:
         return builtin_mesh(definition.name)
     painted = definition.painted_faces
@@ -101,6 +99,7 @@ def _part_mesh(spec: str) -> Any:
 def run(args: argparse.Namespace) -> int:
     """Handle ``twin part raster``; returns the exit code."""
     from twin.commands.output import refuse_overwriting_inputs
+    from twin.commands.part_option import resolve_part
     from twin.files import write_text_atomic
     from twin.paint import load_brush_table
     from twin.part.raster import (
@@ -113,15 +112,20 @@ def run(args: argparse.Namespace) -> int:
 
     refuse_overwriting_inputs(args.output, "-o", {"PART": args.part, "--brushes": args.brushes})
     brush = load_brush_table(args.brushes).get(args.brush)
+    definition = resolve_part(args.part, "part raster")
     standoff = brush.standoff_mm if args.standoff_mm is None else args.standoff_mm
+    pitch_mm = (
+        default_pitch_mm(brush, standoff, args.roll_deg) if args.pitch_mm is None else args.pitch_mm
+    )
+    target_um = definition.resolved_target_um()
     settings = RasterSettings(
-        pitch_mm=(
-            default_pitch_mm(brush, standoff, args.roll_deg)
-            if args.pitch_mm is None
-            else args.pitch_mm
-        ),
+        pitch_mm=pitch_mm,
         standoff_mm=standoff,
-        speed_mm_s=args.speed_mm_s,
+        speed_mm_s=(
+            round(1000.0 * brush.deposit_rate_mm3_s / (pitch_mm * target_um), 1)
+            if args.speed_mm_s is None
+            else args.speed_mm_s
+        ),
         direction=tuple(parse_direction(args.direction).tolist()),  # type: ignore[arg-type]
         overrun_mm=(
             default_overrun_mm(brush, standoff, args.roll_deg)
@@ -133,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         groups=None if args.groups is None else tuple(g.strip() for g in args.groups.split(",")),
         roll_deg=args.roll_deg,
     )
-    part = _part_mesh(args.part)
+    part = _part_mesh(definition)
     raster = generate_raster(part.name, part.mesh, part.painted_faces, settings)
     film_um = 1000.0 * brush.deposit_rate_mm3_s / (settings.speed_mm_s * settings.pitch_mm)
     summary = {
