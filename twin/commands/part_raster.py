@@ -11,6 +11,7 @@ on the flat panel). Exit 0 when the script was written, 2 on bad input.
 """
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
@@ -117,15 +118,15 @@ def run(args: argparse.Namespace) -> int:
     pitch_mm = (
         default_pitch_mm(brush, standoff, args.roll_deg) if args.pitch_mm is None else args.pitch_mm
     )
-    target_um = definition.resolved_target_um()
+    speed_mm_s = args.speed_mm_s
+    if speed_mm_s is None:  # the speed of the part's target film (a pitch not > 0 is refused)
+        film_mm = definition.resolved_target_um() / 1000.0
+        flow_mm3_s = brush.deposit_rate_mm3_s
+        speed_mm_s = round(flow_mm3_s / (pitch_mm * film_mm), 1) if pitch_mm > 0 else math.nan
     settings = RasterSettings(
         pitch_mm=pitch_mm,
         standoff_mm=standoff,
-        speed_mm_s=(
-            round(1000.0 * brush.deposit_rate_mm3_s / (pitch_mm * target_um), 1)
-            if args.speed_mm_s is None
-            else args.speed_mm_s
-        ),
+        speed_mm_s=speed_mm_s,
         direction=tuple(parse_direction(args.direction).tolist()),  # type: ignore[arg-type]
         overrun_mm=(
             default_overrun_mm(brush, standoff, args.roll_deg)
